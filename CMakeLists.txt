@@ -1,0 +1,57 @@
+# chute: OpenMP DEM for dense granular chute flow (Silbert et al., "Granular glass transition").
+cmake_minimum_required(VERSION 3.20)
+project(chute LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CHUTE_NATIVE "Tune for this machine's CPU (-march=native); off keeps binaries portable" OFF)
+option(CHUTE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CHUTE_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+
+add_library(chute_warnings INTERFACE)
+target_compile_options(chute_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+add_library(chute_tuning INTERFACE)
+# No -ffast-math: results must be reproducible bit for bit and comparable with LAMMPS.
+target_compile_options(chute_tuning INTERFACE $<$<CONFIG:Release>:-O3> -fno-math-errno)
+if(CHUTE_NATIVE)
+  target_compile_options(chute_tuning INTERFACE -march=native)
+endif()
+
+file(GLOB CHUTE_LIB_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/src/*/*.cpp ${PROJECT_SOURCE_DIR}/kernels/*.cpp)
+list(FILTER CHUTE_LIB_SOURCES EXCLUDE REGEX "/src/app/")
+add_library(chute_core STATIC ${CHUTE_LIB_SOURCES})
+target_include_directories(chute_core PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+target_link_libraries(chute_core
+  PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+         PkgConfig::TOMLPP PkgConfig::FFTW3 chute_tuning
+  PRIVATE chute_warnings)
+target_compile_definitions(chute_core PUBLIC CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             CHUTE_VERSION="${PROJECT_VERSION}")
+
+file(GLOB CHUTE_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/app/*.cpp)
+add_executable(chute ${CHUTE_APP_SOURCES})
+target_link_libraries(chute PRIVATE chute_core CLI11::CLI11 chute_warnings)
+
+if(CHUTE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CHUTE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,55 @@
+// Settings -> typed run configuration.
+#include "config/RunConfig.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "model/Units.hpp"
+
+namespace chute {
+
+RunConfig RunConfig::from(Settings& s) {
+  RunConfig c;
+  if (!s.isSet("kt"))
+    s.set("kt", fmt::format("{}", 2.0 / 7.0 * s.real("kn")));
+  c.sim.contact.model = s.text("law") == "hooke" ? ContactModel::Hooke : ContactModel::Hertz;
+  c.sim.contact.kn = s.real("kn");
+  c.sim.contact.kt = s.real("kt");
+  c.sim.contact.gammaN = s.real("gamma_n");
+  c.sim.contact.gammaT = s.real("gamma_t");
+  c.sim.contact.mu = s.real("mu");
+  c.sim.box.lx = s.real("lx");
+  c.sim.box.ly = s.real("ly");
+  c.sim.dt = s.real("dt");
+  c.sim.thetaDeg = s.real("theta");
+  c.sim.skin = s.real("skin");
+  c.sim.globalDamping = s.real("damping");
+  c.bed.thickness = s.real("bed_thickness");
+  c.bed.packingFraction = s.real("bed_phi");
+  c.pile.count = s.integer("n");
+  c.bulk.bottomMargin = s.real("bulk_bottom");
+  c.bulk.topMargin = s.real("bulk_top");
+  c.time = s.real("time");
+  c.thermoEvery = s.real("thermo_every");
+  c.dumpEvery = s.real("dump_every");
+  c.seed = static_cast<std::uint64_t>(s.integer("seed"));
+  c.init = s.text("init");
+
+  const double cell = kDiameter + c.sim.skin;
+  for (auto [key, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})
+    if (len < 3.0 * cell)
+      throw std::invalid_argument(fmt::format(
+          "setting '{}' = {}: expected at least 3 neighbour cells, {} d (3 x (1 + skin))", key,
+          len, 3.0 * cell));
+  // A Hertz contact lasts about 3 (m_eff/k_n)^(2/5) v^(-1/5); ask for 20 steps in it at v = 10.
+  const double tc = 3.0 * std::pow(0.5 / c.sim.contact.kn, 0.4) * std::pow(10.0, -0.2);
+  if (c.sim.dt > tc / 20.0)
+    throw std::invalid_argument(fmt::format(
+        "setting 'dt' = {}: too large for kn = {}, expected at most {:.3g} (20 steps a contact)",
+        c.sim.dt, c.sim.contact.kn, tc / 20.0));
+  return c;
+}
+
+} // namespace chute

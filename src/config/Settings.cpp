@@ -1,0 +1,205 @@
+// Setting definitions with the paper's defaults, parsing and validation.
+#include "config/Settings.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace chute {
+
+namespace {
+using K = SettingSpec::Kind;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<SettingSpec> makeSpecs() {
+  return {
+      {"n", K::Integer, "8000", "spheres", "number of mobile spheres", 1, 1e8},
+      {"lx", K::Real, "20", "d", "box length along the flow (periodic)", 0, kInf, true},
+      {"ly", K::Real, "10", "d", "box width across the flow (periodic)", 0, kInf, true},
+      {"theta", K::Real, "24", "degrees", "tilt angle of the bed", 0, 90},
+      {"time", K::Real, "30", "tau", "simulated time of the run", 0, kInf},
+      {"dt", K::Real, "1e-4", "tau", "time step", 0, 1, true},
+      {"law", K::Choice, "hertz", "", "contact law: hertz (paper) or hooke (no sqrt(delta/d))",
+       0, 0, false, {"hertz", "hooke"}},
+      {"kn", K::Real, "2e5", "m g/d", "normal stiffness k_n", 0, kInf, true},
+      {"kt", K::Real, "", "m g/d", "tangential stiffness k_t (default 2/7 k_n)", 0, kInf},
+      {"gamma_n", K::Real, "50", "sqrt(g/d)", "normal viscoelastic damping", 0, kInf},
+      {"gamma_t", K::Real, "0", "sqrt(g/d)", "tangential viscoelastic damping", 0, kInf},
+      {"mu", K::Real, "0.5", "", "local Coulomb friction coefficient", 0, kInf},
+      {"damping", K::Real, "0", "sqrt(g/d)", "global viscous damping of mobile spheres", 0, kInf},
+      {"skin", K::Real, "0.1", "d", "Verlet list skin", 0, 1, true},
+      {"seed", K::Integer, "1", "", "seed of the one random generator", 0, 9.0e15},
+      {"bed_thickness", K::Real, "1.2", "d", "thickness of the rough frozen bed", 0, 20, true},
+      {"bed_phi", K::Real, "0.6", "", "packing fraction the bed is cut from", 0.05, 0.64},
+      {"init", K::Path, "", "", "LAMMPS data file to start from (type 2 = frozen bed)"},
+      {"thermo_every", K::Real, "0.1", "tau", "interval of thermo.csv rows", 0, kInf, true},
+      {"dump_every", K::Real, "5", "tau", "interval of dump frames (0 = final only)", 0, kInf},
+      {"bulk_bottom", K::Real, "4", "d", "bulk region starts this far above the bed top", 0,
+       kInf},
+      {"bulk_top", K::Real, "4", "d", "bulk region ends this far below the free surface", 0,
+       kInf},
+  };
+}
+
+std::string formatNumber(double v) { return fmt::format("{}", v); }
+
+double parseReal(const std::string& s, bool& ok) {
+  double v = 0;
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  auto [p, ec] = std::from_chars(b, e, v);
+  ok = ec == std::errc() && p == e && std::isfinite(v);
+  return v;
+}
+} // namespace
+
+std::string SettingSpec::range() const {
+  switch (kind) {
+  case Kind::Choice: {
+    std::string r = "one of";
+    for (const auto& c : choices)
+      r += " " + c;
+    return r;
+  }
+  case Kind::Path:
+    return "a readable file";
+  default: {
+    const char* open = loOpen ? "(" : "[";
+    std::string hiText = std::isinf(hi) ? "inf)" : formatNumber(hi) + "]";
+    return fmt::format("{}{}, {}", open, formatNumber(lo), hiText);
+  }
+  }
+}
+
+const std::vector<SettingSpec>& Settings::specs() {
+  static const std::vector<SettingSpec> s = makeSpecs();
+  return s;
+}
+
+const SettingSpec* Settings::find(const std::string& key) {
+  for (const auto& s : specs())
+    if (s.key == key)
+      return &s;
+  return nullptr;
+}
+
+Settings::Settings() {
+  for (const auto& s : specs())
+    values_[s.key] = s.defaultValue;
+}
+
+void Settings::set(const std::string& key, const std::string& value, const std::string& origin) {
+  const std::string where = origin.empty() ? "" : origin + ": ";
+  const SettingSpec* spec = find(key);
+  if (!spec)
+    throw std::invalid_argument(
+        fmt::format("{}unknown setting '{}' (see chute --help for the list)", where, key));
+  const std::string expected = fmt::format("{}setting '{}' = '{}': expected {}{}", where, key,
+                                           value, spec->kind == K::Integer ? "an integer in " : "",
+                                           spec->range());
+  switch (spec->kind) {
+  case K::Real:
+  case K::Integer: {
+    bool ok = false;
+    const double v = parseReal(value, ok);
+    if (!ok || (spec->kind == K::Integer && v != std::floor(v)))
+      throw std::invalid_argument(expected);
+    if (v < spec->lo || (spec->loOpen && v == spec->lo) || v > spec->hi)
+      throw std::invalid_argument(expected);
+    break;
+  }
+  case K::Choice: {
+    bool ok = false;
+    for (const auto& c : spec->choices)
+      ok = ok || c == value;
+    if (!ok)
+      throw std::invalid_argument(expected);
+    break;
+  }
+  case K::Path:
+    break; // opened (and checked) by whoever uses it, so the error names the file
+  }
+  values_[key] = value;
+  explicit_[key] = true;
+}
+
+void Settings::setAssignment(const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument(fmt::format("--set '{}': expected KEY=VALUE", kv));
+  set(kv.substr(0, eq), kv.substr(eq + 1), "--set");
+}
+
+void Settings::loadToml(const std::string& path) {
+  toml::table table;
+  try {
+    table = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const auto& where = e.source().begin;
+    throw std::invalid_argument(fmt::format("config {}:{}:{}: {}", path, where.line, where.column,
+                                            e.description()));
+  }
+  for (const auto& [k, node] : table) {
+    const std::string key(k.str());
+    std::string text;
+    if (auto v = node.value<std::string>())
+      text = *v;
+    else if (auto i = node.value_exact<int64_t>())
+      text = std::to_string(*i);
+    else if (auto d = node.value_exact<double>())
+      text = fmt::format("{}", *d);
+    else
+      throw std::invalid_argument(
+          fmt::format("config {}: setting '{}' must be a number or a string", path, key));
+    set(key, text, "config " + path);
+  }
+}
+
+double Settings::real(const std::string& key) const {
+  bool ok = false;
+  const double v = parseReal(values_.at(key), ok);
+  if (!ok)
+    throw std::logic_error("setting " + key + " has no numeric value");
+  return v;
+}
+
+long long Settings::integer(const std::string& key) const {
+  return static_cast<long long>(real(key));
+}
+
+std::string Settings::text(const std::string& key) const { return values_.at(key); }
+
+std::string Settings::toToml() const {
+  std::ostringstream out;
+  out << "# Effective configuration of this run; `chute run config.toml` repeats it.\n";
+  for (const auto& s : specs()) {
+    const std::string& v = values_.at(s.key);
+    if (v.empty()) {
+      out << "# " << s.key << " = (unset)  # " << s.help << "\n";
+      continue;
+    }
+    if (s.kind == K::Choice || s.kind == K::Path)
+      out << s.key << " = \"" << v << "\"";
+    else
+      out << s.key << " = " << v;
+    out << "  # " << s.unit << (s.unit.empty() ? "" : ", ") << s.help << "\n";
+  }
+  return out.str();
+}
+
+std::string Settings::helpTable() {
+  std::ostringstream out;
+  out << fmt::format("  {:<14} {:<10} {:<10} {:<22} {}\n", "KEY", "UNIT", "DEFAULT", "RANGE",
+                     "MEANING");
+  for (const auto& s : specs())
+    out << fmt::format("  {:<14} {:<10} {:<10} {:<22} {}\n", s.key, s.unit,
+                       s.defaultValue.empty() ? "-" : s.defaultValue, s.range(), s.help);
+  return out.str();
+}
+
+} // namespace chute

@@ -1,0 +1,25 @@
+// LAMMPS data files (atom_style sphere; type 1 mobile, type 2 frozen bed): chute's interchange
+// format with LAMMPS, LIGGGHTS and OVITO.
+#pragma once
+
+#include <string>
+
+#include "particles/ParticleStore.hpp"
+#include "particles/PeriodicBox.hpp"
+
+namespace chute {
+
+struct LammpsState {
+  ParticleStore particles;
+  PeriodicBox box;
+};
+
+// Throws std::runtime_error with a one-line message naming the file and line when the file is
+// unreadable, malformed or describes something chute does not model (other diameters, masses).
+LammpsState readLammpsData(const std::string& path);
+
+// Positions, velocities and spins at full double precision (%.17g), ids as in the store.
+// zlo/zhi bracket all spheres; written to path via a temporary file and rename.
+void writeLammpsData(const std::string& path, const ParticleStore& store, const PeriodicBox& box);
+
+} // namespace chute

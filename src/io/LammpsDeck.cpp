@@ -1,0 +1,51 @@
+// Generation of the LAMMPS deck text.
+#include "io/LammpsDeck.hpp"
+
+#include <fmt/format.h>
+
+namespace chute {
+
+std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
+  const bool hertz = p.contact.model == ContactModel::Hertz;
+  const double scale = hertz ? 2.0 : 1.0;
+  std::string s;
+  auto add = [&](const std::string& line) { s += line + "\n"; };
+  add("# LAMMPS input equivalent to a chute run (written by chute). Units: d = m = g = 1.");
+  add(fmt::format("# Hertz prefactors differ by 2 (LAMMPS sqrt(delta/4) vs chute sqrt(delta/d)), "
+                  "so k_n, k_t, gamma_n, gamma_t are x{}.", scale));
+  add("units lj");
+  add("atom_style sphere");
+  add("dimension 3");
+  add("boundary p p fm");
+  add("newton off");
+  add("comm_modify vel yes");
+  add(fmt::format("read_data {}", o.dataFile));
+  add("group mobile type 1");
+  add("group bed type 2");
+  add(fmt::format("neighbor {:.17g} bin", p.skin));
+  add("neigh_modify delay 0 every 1 check yes exclude type 2 2");
+  add(fmt::format("pair_style {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1",
+                  hertz ? "gran/hertz/history" : "gran/hooke/history", scale * p.contact.kn,
+                  scale * p.contact.kt, scale * p.contact.gammaN, scale * p.contact.gammaT,
+                  p.contact.mu));
+  add("pair_coeff * *");
+  add(fmt::format("timestep {:.17g}", p.dt));
+  add("fix integrate mobile nve/sphere");
+  add("fix freezebed bed freeze");
+  add(fmt::format("fix grav mobile gravity {:.17g} chute {:.17g}", p.gravity, p.thetaDeg));
+  if (p.globalDamping > 0)
+    add(fmt::format("fix damp mobile viscous {:.17g}", p.globalDamping));
+  add("compute rke mobile erotate/sphere");
+  add("thermo_style custom step atoms ke c_rke");
+  add(fmt::format("thermo {}", o.thermoEvery));
+  add("thermo_modify norm no lost error");
+  if (!o.dumpFile.empty()) {
+    add(fmt::format("dump final all custom {} {} id type x y z vx vy vz omegax omegay omegaz fx fy fz",
+                    o.dumpEvery > 0 ? o.dumpEvery : o.steps, o.dumpFile));
+    add("dump_modify final sort id format float %.17g");
+  }
+  add(fmt::format("run {}", o.steps));
+  return s;
+}
+
+} // namespace chute

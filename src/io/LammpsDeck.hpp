@@ -1,0 +1,22 @@
+// A LAMMPS input deck (pair gran/hertz/history or gran/hooke/history) equivalent to a chute run.
+#pragma once
+
+#include <string>
+
+#include "sim/SimulationParams.hpp"
+
+namespace chute {
+
+struct DeckOptions {
+  std::string dataFile = "state.data"; // read_data target, relative to the deck
+  long long steps = 1000;
+  long long thermoEvery = 1000;
+  std::string dumpFile;      // empty: no dump; else a final dump of id x y z vx vy vz fx fy fz
+  long long dumpEvery = 0;   // 0: dump only at the end
+};
+
+// LAMMPS's Hertz prefactor is sqrt(delta R_i R_j/(R_i+R_j)) = sqrt(delta)/2 at d = 1, where
+// chute (the paper) uses sqrt(delta/d): the deck doubles k_n, k_t, gamma_n and gamma_t for Hertz.
+std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o);
+
+} // namespace chute

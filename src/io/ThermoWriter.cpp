@@ -1,0 +1,29 @@
+// CSV columns: step,t,theta,ke_trans,ke_rot,phi_bulk,vx_mean,surface,contacts,rebuilds,steps_per_s
+#include "io/ThermoWriter.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace chute {
+
+const char* ThermoWriter::header() {
+  return "step,t,theta,ke_trans,ke_rot,phi_bulk,vx_mean,surface,contacts,rebuilds,steps_per_s";
+}
+
+ThermoWriter::ThermoWriter(const std::string& path) : path_(path), out_(path, std::ios::trunc) {
+  if (!out_)
+    throw std::runtime_error("cannot open thermo file " + path);
+  out_ << header() << "\n";
+}
+
+void ThermoWriter::write(const ThermoRow& r) {
+  out_ << fmt::format("{},{:.6f},{:.4f},{:.8g},{:.8g},{:.6f},{:.8g},{:.6f},{},{},{:.1f}\n", r.step,
+                      r.time, r.thetaDeg, r.obs.keTrans, r.obs.keRot, r.obs.phiBulk, r.obs.meanVx,
+                      r.obs.surface, r.obs.contacts, r.rebuilds, r.stepsPerSecond);
+  out_.flush();
+  if (!out_)
+    throw std::runtime_error("write failed: " + path_);
+}
+
+} // namespace chute

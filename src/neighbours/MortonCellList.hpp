@@ -1,0 +1,49 @@
+// Cell list whose cells are the particle array itself, sorted along a Morton (Z-order) curve.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "particles/ParticleStore.hpp"
+#include "particles/PeriodicBox.hpp"
+
+namespace chute {
+
+// After sortAndBin() the particles of each cell occupy one contiguous slot range, and cells
+// that are close in space are close in memory, so the neighbour build and the force loop touch
+// memory nearly in order.
+class MortonCellList {
+public:
+  // Folds positions into the box, sorts the store by (Morton code of the cell, id), and records
+  // the slot range of every cell. Cells are at least minCell wide in every direction.
+  void sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell);
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  int nz() const { return nz_; }
+  std::uint32_t begin(int cx, int cy, int cz) const { return first_[linear(cx, cy, cz)]; }
+  std::uint32_t end(int cx, int cy, int cz) const {
+    const std::size_t c = linear(cx, cy, cz);
+    return first_[c] + count_[c];
+  }
+  void cellOf(double x, double y, double z, int& cx, int& cy, int& cz) const;
+  // The permutation of the last sort: new slot k held old slot order()[k].
+  const std::vector<std::uint32_t>& order() const { return order_; }
+
+  static std::uint64_t mortonCode(std::uint32_t cx, std::uint32_t cy, std::uint32_t cz);
+
+private:
+  std::size_t linear(int cx, int cy, int cz) const {
+    return static_cast<std::size_t>(cx) +
+           static_cast<std::size_t>(nx_) * (static_cast<std::size_t>(cy) +
+                                            static_cast<std::size_t>(ny_) * static_cast<std::size_t>(cz));
+  }
+  int nx_ = 0, ny_ = 0, nz_ = 0;
+  double wx_ = 1, wy_ = 1, wz_ = 1, zlo_ = 0;
+  // Slot range of each cell, indexed by the row-major cell index; in slot order the cells
+  // follow the Morton curve, so the ranges are contiguous but not in row-major order.
+  std::vector<std::uint32_t> first_, count_;
+  std::vector<std::uint32_t> order_;
+};
+
+} // namespace chute

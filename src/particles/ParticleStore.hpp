@@ -1,0 +1,35 @@
+// Structure-of-arrays store of all spheres, mobile and frozen bed, with persistent ids.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace chute {
+
+enum class ParticleType : std::uint8_t { Mobile = 1, Bed = 2 }; // LAMMPS atom types
+
+// Columns are indexed by array slot; the slot order changes at every Morton reorder, the id
+// never does. Frozen bed spheres carry invMass = 0, which makes them infinitely heavy in the
+// contact law and immobile in the integrator without a branch.
+struct ParticleStore {
+  std::vector<double> x, y, z;
+  std::vector<double> vx, vy, vz;
+  std::vector<double> wx, wy, wz; // angular velocity
+  std::vector<double> fx, fy, fz;
+  std::vector<double> tx, ty, tz; // torque
+  std::vector<double> invMass;
+  std::vector<std::int32_t> id;
+  std::vector<ParticleType> type;
+
+  std::size_t size() const { return id.size(); }
+  std::size_t mobileCount() const;
+
+  // Appends a sphere at rest. Ids are assigned by the caller and must be unique.
+  void add(std::int32_t pid, ParticleType t, double px, double py, double pz);
+  void reserve(std::size_t n);
+  // Reorders every column so that new slot k holds what old slot order[k] held.
+  void permute(const std::vector<std::uint32_t>& order);
+  bool isMobile(std::size_t k) const { return invMass[k] > 0.0; }
+};
+
+} // namespace chute

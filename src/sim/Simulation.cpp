@@ -1,0 +1,93 @@
+// Step loop: half kick + drift, neighbour check, contact forces and gravity, half kick.
+#include "sim/Simulation.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "integrate/VelocityVerlet.hpp"
+#include "model/Units.hpp"
+
+namespace chute {
+
+Simulation::Simulation(SimulationParams params, ParticleStore particles)
+    : params_(params), law_(ContactLaw::from(params.contact, params.dt)),
+      store_(std::move(particles)) {
+  setTheta(params_.thetaDeg);
+  for (std::size_t k = 0; k < store_.size(); ++k)
+    if (!store_.isMobile(k)) {
+      store_.vx[k] = store_.vy[k] = store_.vz[k] = 0.0;
+      store_.wx[k] = store_.wy[k] = store_.wz[k] = 0.0;
+    }
+  refresh();
+}
+
+void Simulation::setTheta(double thetaDeg) {
+  params_.thetaDeg = thetaDeg;
+  const double th = thetaDeg * kPi / 180.0;
+  gx_ = params_.gravity * std::sin(th);
+  gz_ = -params_.gravity * std::cos(th);
+}
+
+void Simulation::refresh() {
+  rebuild();
+  // Like LAMMPS's setup: forces of the current state without advancing the shear history.
+  ContactLaw frozenHistory = law_;
+  frozenHistory.dt = 0.0;
+  computeForces(frozenHistory);
+}
+
+bool Simulation::movedTooFar() const {
+  const double lim2 = 0.25 * params_.skin * params_.skin;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store_.size());
+  int moved = 0;
+  // A max-reduction of a flag: exact, so the decision is the same for every thread count.
+#pragma omp parallel for reduction(max : moved) schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const double dx = store_.x[k] - x0_[k], dy = store_.y[k] - y0_[k], dz = store_.z[k] - z0_[k];
+    if (dx * dx + dy * dy + dz * dz > lim2)
+      moved = 1;
+  }
+  return moved != 0;
+}
+
+void Simulation::rebuild() {
+  carry_.collect(list_, history_, store_);
+  cells_.sortAndBin(store_, params_.box, kDiameter + params_.skin);
+  list_.build(store_, params_.box, cells_, kDiameter + params_.skin);
+  carry_.apply(list_, store_, history_);
+  x0_ = store_.x;
+  y0_ = store_.y;
+  z0_ = store_.z;
+  ++rebuilds_;
+}
+
+void Simulation::computeForces(const ContactLaw& law) {
+  computePairForces(law, store_, params_.box, list_, history_, pairForces_);
+  gatherPairForces(list_, pairForces_, store_);
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store_.size());
+  const double gx = gx_, gz = gz_, damp = params_.globalDamping;
+  ParticleStore& s = store_;
+#pragma omp parallel for simd schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const double m = s.invMass[k] > 0.0 ? kMass : 0.0;
+    s.fx[k] += m * (gx - damp * s.vx[k]);
+    s.fy[k] += m * (-damp * s.vy[k]);
+    s.fz[k] += m * (gz - damp * s.vz[k]);
+  }
+}
+
+void Simulation::step() {
+  verletFirstHalf(store_, params_.dt);
+  if (movedTooFar())
+    rebuild();
+  computeForces(law_);
+  verletSecondHalf(store_, params_.dt);
+  ++step_;
+}
+
+void Simulation::run(std::int64_t steps) {
+  for (std::int64_t s = 0; s < steps; ++s)
+    step();
+}
+
+} // namespace chute

@@ -1,0 +1,57 @@
+// The state of a run and its step loop: neighbours -> forces -> integrate.
+#pragma once
+
+#include <cstdint>
+
+#include "kernels/PairForces.hpp"
+#include "neighbours/ContactHistory.hpp"
+#include "neighbours/MortonCellList.hpp"
+#include "neighbours/VerletList.hpp"
+#include "particles/ParticleStore.hpp"
+#include "sim/SimulationParams.hpp"
+
+namespace chute {
+
+class Simulation {
+public:
+  Simulation(SimulationParams params, ParticleStore particles);
+
+  // One velocity-Verlet step; rebuilds the neighbour list when a sphere moved half the skin.
+  void step();
+  void run(std::int64_t steps);
+  // Changes the tilt without touching the state (used by protocols).
+  void setTheta(double thetaDeg);
+
+  const SimulationParams& params() const { return params_; }
+  const ParticleStore& particles() const { return store_; }
+  ParticleStore& mutableParticles() { return store_; }
+  const VerletList& pairs() const { return list_; }
+  const ContactHistory& history() const { return history_; }
+  const PairForceArrays& pairForces() const { return pairForces_; }
+  std::int64_t stepCount() const { return step_; }
+  double time() const { return static_cast<double>(step_) * params_.dt; }
+  std::int64_t rebuildCount() const { return rebuilds_; }
+
+  // Forces a rebuild now (after the state was edited from outside) and recomputes forces.
+  void refresh();
+
+private:
+  void rebuild();
+  bool movedTooFar() const;
+  void computeForces(const ContactLaw& law);
+
+  SimulationParams params_;
+  ContactLaw law_;
+  double gx_ = 0, gz_ = 0;
+  ParticleStore store_;
+  MortonCellList cells_;
+  VerletList list_;
+  ContactHistory history_;
+  PairForceArrays pairForces_;
+  HistoryCarry carry_;
+  std::vector<double> x0_, y0_, z0_; // positions at the last rebuild
+  std::int64_t step_ = 0;
+  std::int64_t rebuilds_ = 0;
+};
+
+} // namespace chute

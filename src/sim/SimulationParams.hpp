@@ -1,0 +1,19 @@
+// Everything that defines the dynamics of a run: contact law, gravity, time step, box, lists.
+#pragma once
+
+#include "model/ContactParams.hpp"
+#include "particles/PeriodicBox.hpp"
+
+namespace chute {
+
+struct SimulationParams {
+  ContactParams contact;
+  PeriodicBox box;
+  double dt = 1.0e-4;        // tau
+  double thetaDeg = 24.0;    // tilt of gravity towards +x, degrees
+  double gravity = 1.0;      // |g| in units of g (0 switches gravity off, for tests)
+  double skin = 0.1;         // Verlet skin, d; rebuild when a sphere moved skin/2
+  double globalDamping = 0.0; // extra viscous drag on mobile spheres, sqrt(g/d) (paper fn. 5)
+};
+
+} // namespace chute
