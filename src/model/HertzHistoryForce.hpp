@@ -30,9 +30,18 @@ struct ContactOutput {
 struct ContactLaw {
   double kn, kt, gammaN, gammaT, mu, dt;
   double hertz; // 1 for Hertz (prefactor sqrt(delta/d)), 0 for Hooke (prefactor 1)
+  // 1 in a time step. 0 in a setup pass: forces from the stored history, which is left exactly
+  // as it was (so that a rebuilt or resumed state continues bit for bit).
+  double advance = 1.0;
 
   static ContactLaw from(const ContactParams& p, double dt) {
-    return {p.kn, p.kt, p.gammaN, p.gammaT, p.mu, dt, p.model == ContactModel::Hertz ? 1.0 : 0.0};
+    return {p.kn, p.kt, p.gammaN, p.gammaT, p.mu, dt, p.model == ContactModel::Hertz ? 1.0 : 0.0,
+            1.0};
+  }
+  ContactLaw setupPass() const {
+    ContactLaw l = *this;
+    l.advance = 0.0;
+    return l;
   }
 };
 
@@ -74,11 +83,12 @@ inline void evaluateContact(const ContactLaw& law, const ContactInput& in, doubl
 
   // Integrate the elastic tangential displacement, then project it back into the tangent
   // plane (the rigid-body rotation of the contact).
-  double s1 = contact * (sx + vtr1 * law.dt);
-  double s2 = contact * (sy + vtr2 * law.dt);
-  double s3 = contact * (sz + vtr3 * law.dt);
+  const double step = law.advance * law.dt;
+  double s1 = contact * (sx + vtr1 * step);
+  double s2 = contact * (sy + vtr2 * step);
+  double s3 = contact * (sz + vtr3 * step);
   const double shrmag = std::sqrt(s1 * s1 + s2 * s2 + s3 * s3);
-  const double rsht = (s1 * in.dx + s2 * in.dy + s3 * in.dz) * rsqinv;
+  const double rsht = law.advance * (s1 * in.dx + s2 * in.dy + s3 * in.dz) * rsqinv;
   s1 -= rsht * in.dx;
   s2 -= rsht * in.dy;
   s3 -= rsht * in.dz;
@@ -102,11 +112,12 @@ inline void evaluateContact(const ContactLaw& law, const ContactInput& in, doubl
   fs2 *= scale;
   fs3 *= scale;
 
-  sx = s1;
-  sy = s2;
-  sz = s3;
-  touching = contact;
-  plastic = slip;
+  const bool write = law.advance > 0.0;
+  sx = write ? s1 : sx;
+  sy = write ? s2 : sy;
+  sz = write ? s3 : sz;
+  touching = write ? contact : touching;
+  plastic = write ? slip : plastic;
 
   out.fx = contact * (in.dx * ccel + fs1);
   out.fy = contact * (in.dy * ccel + fs2);

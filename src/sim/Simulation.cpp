@@ -31,9 +31,20 @@ void Simulation::setTheta(double thetaDeg) {
 void Simulation::refresh() {
   rebuild();
   // Like LAMMPS's setup: forces of the current state without advancing the shear history.
-  ContactLaw frozenHistory = law_;
-  frozenHistory.dt = 0.0;
-  computeForces(frozenHistory);
+  computeForces(law_.setupPass());
+}
+
+void Simulation::permute(const std::vector<std::uint32_t>& order) {
+  std::vector<std::uint32_t> newSlot(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    newSlot[order[k]] = static_cast<std::uint32_t>(k);
+  store_.permute(order);
+  // The list is only read by the history carry from here on; it needs the new slots of its pairs.
+  for (auto& a : list_.i)
+    a = newSlot[a];
+  for (auto& b : list_.j)
+    b = newSlot[b];
+  refresh();
 }
 
 bool Simulation::movedTooFar() const {

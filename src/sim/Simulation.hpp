@@ -33,7 +33,11 @@ public:
   std::int64_t rebuildCount() const { return rebuilds_; }
 
   // Forces a rebuild now (after the state was edited from outside) and recomputes forces.
+  // Edits may change values but not the slot order; reorder with permute().
   void refresh();
+  // Moves slot order[k] to slot k (as a memory shuffle would) keeping every contact's history
+  // attached to its particles, then refreshes.
+  void permute(const std::vector<std::uint32_t>& order);
 
 private:
   void rebuild();

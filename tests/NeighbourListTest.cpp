@@ -1,0 +1,108 @@
+// The Verlet list, Morton reorder and history carry against the brute-force oracle.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+
+#include "BruteForceReference.hpp"
+#include "TestSystems.hpp"
+
+using namespace chute;
+
+namespace {
+std::map<std::pair<int, int>, bool> engineContacts(const Simulation& sim) {
+  std::map<std::pair<int, int>, bool> c;
+  const auto& p = sim.particles();
+  const auto& l = sim.pairs();
+  for (std::size_t k = 0; k < l.size(); ++k)
+    if (sim.history().touching[k] > 0) {
+      const int a = p.id[l.i[k]], b = p.id[l.j[k]];
+      c[{std::min(a, b), std::max(a, b)}] = true;
+    }
+  return c;
+}
+} // namespace
+
+TEST(NeighbourList, SameContactsAndTrajectoryAsBruteForceAcrossRebuilds) {
+  const Simulation& pile = test::densePile();
+  // Both start from the same state with fresh history.
+  Simulation sim(pile.params(), pile.particles());
+  test::BruteForceReference ref(pile.params(), pile.particles());
+  const auto rebuilds0 = sim.rebuildCount();
+  double worst = 0;
+  for (int block = 0; block < 15; ++block) {
+    for (int k = 0; k < 100; ++k) {
+      sim.step();
+      ref.step();
+    }
+    ASSERT_EQ(engineContacts(sim), ref.contacts()) << "after " << (block + 1) * 100 << " steps";
+    const auto& a = sim.particles();
+    const auto& b = ref.particles();
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      const std::size_t r = test::slotOfId(b, a.id[k]);
+      worst = std::max({worst, std::fabs(a.z[k] - b.z[r]),
+                        std::fabs(sim.params().box.wrapDx(a.x[k] - b.x[r])),
+                        std::fabs(sim.params().box.wrapDy(a.y[k] - b.y[r]))});
+    }
+  }
+  EXPECT_GT(sim.rebuildCount() - rebuilds0, 3) << "the test must cross several rebuilds";
+  EXPECT_GT(engineContacts(sim).size(), 300u);
+  // Summation order differs (pairs vs particles), so agreement is to round-off only.
+  EXPECT_LT(worst, 1e-10);
+}
+
+TEST(NeighbourList, ForcesAndHistoryFollowParticlesThroughAShuffle) {
+  Simulation sim = test::densePile();
+  sim.refresh();
+  auto record = [](const Simulation& s) {
+    std::map<int, std::array<double, 6>> f;
+    const auto& p = s.particles();
+    for (std::size_t k = 0; k < p.size(); ++k)
+      f[p.id[k]] = {p.fx[k], p.fy[k], p.fz[k], p.tx[k], p.ty[k], p.tz[k]};
+    std::map<std::pair<int, int>, std::array<double, 4>> h;
+    const auto& l = s.pairs();
+    for (std::size_t k = 0; k < l.size(); ++k)
+      if (s.history().touching[k] > 0) {
+        const int a = p.id[l.i[k]], b = p.id[l.j[k]];
+        const double sign = a < b ? 1 : -1;
+        h[{std::min(a, b), std::max(a, b)}] = {sign * s.history().sx[k], sign * s.history().sy[k],
+                                               sign * s.history().sz[k], s.history().plastic[k]};
+      }
+    return std::pair{f, h};
+  };
+  const auto [f0, h0] = record(sim);
+  ASSERT_GT(h0.size(), 200u);
+  std::size_t plastic = 0, nonzero = 0;
+  for (const auto& [k, v] : h0) {
+    plastic += v[3] > 0;
+    nonzero += v[0] != 0 || v[1] != 0 || v[2] != 0;
+  }
+  EXPECT_GT(nonzero, h0.size() / 2) << "the state must carry real shear history";
+
+  // Scramble the slots (a random permutation), as a reorder would, then rebuild.
+  std::vector<std::uint32_t> order(sim.particles().size());
+  std::iota(order.begin(), order.end(), 0u);
+  Random rng(3);
+  std::shuffle(order.begin(), order.end(), rng.engine());
+  sim.permute(order);
+  const auto [f1, h1] = record(sim);
+  ASSERT_EQ(h0.size(), h1.size());
+  for (const auto& [key, v] : h0) {
+    ASSERT_TRUE(h1.count(key));
+    for (int c = 0; c < 4; ++c)
+      EXPECT_EQ(v[c], h1.at(key)[c]) << "history of pair " << key.first << "-" << key.second;
+  }
+  for (const auto& [id, v] : f0)
+    for (int c = 0; c < 6; ++c)
+      EXPECT_NEAR(v[c], f1.at(id)[c], 1e-9 * (1 + std::fabs(v[c]))) << "particle " << id;
+  (void)plastic;
+}
+
+TEST(NeighbourList, MortonCodeInterleavesBits) {
+  EXPECT_EQ(MortonCellList::mortonCode(1, 0, 0), 1u);
+  EXPECT_EQ(MortonCellList::mortonCode(0, 1, 0), 2u);
+  EXPECT_EQ(MortonCellList::mortonCode(0, 0, 1), 4u);
+  EXPECT_EQ(MortonCellList::mortonCode(3, 0, 0), 9u);
+  EXPECT_EQ(MortonCellList::mortonCode(2, 2, 2), 56u);
+}
