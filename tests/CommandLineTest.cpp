@@ -1,0 +1,166 @@
+// The chute program as a user meets it: a short run's outputs, and one-line errors with a
+// non-zero exit for bad settings, files and folders, with nothing already written lost.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+#include "io/LammpsData.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Result {
+  int exitCode;
+  std::string err;
+  std::string out;
+};
+
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::path(::testing::TempDir()) / ("chute_cli_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+Result runChute(const std::string& args) {
+  const fs::path errFile = scratch("stderr.txt"), outFile = scratch("stdout.txt");
+  const std::string cmd = std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args + " > " +
+                          outFile.string() + " 2> " + errFile.string();
+  const int status = std::system(cmd.c_str());
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
+}
+
+const char* kSmall = "--quiet --no-plots --set n=60 --set lx=4 --set ly=4 --set time=0.05";
+
+void expectOneLineError(const Result& r, const std::string& mention) {
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find(mention), std::string::npos) << "stderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
+}
+} // namespace
+
+TEST(CommandLine, ShortRunWritesTheRunFolderAndRepeatsFromItsConfig) {
+  const fs::path out = scratch("run");
+  Result r = runChute(std::string("run ") + kSmall + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* f : {"config.toml", "thermo.csv", "dump.lammpstrj", "final.data", "in.lammps",
+                        "summary.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream thermo(out / "thermo.csv");
+  std::string header;
+  std::getline(thermo, header);
+  EXPECT_EQ(header.rfind("step,t,theta,ke_trans,ke_rot,phi_bulk,vx_mean", 0), 0u);
+  int rows = 0;
+  for (std::string line; std::getline(thermo, line);)
+    ++rows;
+  EXPECT_EQ(rows, 2) << "t = 0 and t = 0.05 (thermo every 0.1 tau, plus the last step)";
+  EXPECT_NE(r.out.find("bulk packing fraction"), std::string::npos);
+
+  // The effective configuration reproduces the run exactly: same final state.
+  const fs::path again = scratch("again");
+  r = runChute("run " + (out / "config.toml").string() + " --quiet --no-plots --out " +
+               again.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto a = chute::readLammpsData((out / "final.data").string());
+  const auto b = chute::readLammpsData((again / "final.data").string());
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (std::size_t k = 0; k < a.particles.size(); ++k) {
+    EXPECT_EQ(a.particles.x[k], b.particles.x[k]);
+    EXPECT_EQ(a.particles.vz[k], b.particles.vz[k]);
+  }
+
+  // And a run can start from the written data file.
+  const fs::path cont = scratch("continue");
+  r = runChute(std::string("run --quiet --no-plots --set time=0.01 --set init=") +
+               (out / "final.data").string() + " --out " + cont.string());
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+}
+
+TEST(CommandLine, BadSettingsGiveOneLineErrorsNamingTheSetting) {
+  const fs::path out = scratch("bad");
+  expectOneLineError(runChute("run --set foo=1 --out " + out.string()), "'foo'");
+  expectOneLineError(runChute("run --set n=0 --out " + out.string()), "'n'");
+  expectOneLineError(runChute("run --set n=2.5 --out " + out.string()), "'n'");
+  expectOneLineError(runChute("run --set dt=0 --out " + out.string()), "'dt'");
+  expectOneLineError(runChute("run --set dt=0.01 --out " + out.string()), "'dt'");
+  expectOneLineError(runChute("run --set mu=-0.1 --out " + out.string()), "'mu'");
+  expectOneLineError(runChute("run --set lx=2 --out " + out.string()), "'lx'");
+  expectOneLineError(runChute("run --set ly=abc --out " + out.string()), "'ly'");
+  expectOneLineError(runChute("run --set law=linear --out " + out.string()), "'law'");
+  expectOneLineError(runChute("run --set theta --out " + out.string()), "KEY=VALUE");
+  EXPECT_FALSE(fs::exists(out)) << "nothing is written for a rejected configuration";
+}
+
+TEST(CommandLine, BadConfigFilesAndDataFilesNameTheFile) {
+  const fs::path dir = scratch("files");
+  fs::create_directories(dir);
+  const fs::path out = dir / "out";
+  {
+    std::ofstream(dir / "unknown.toml") << "n = 100\nfrobnicate = 2\n";
+    std::ofstream(dir / "broken.toml") << "n = = 100\n";
+    std::ofstream(dir / "garbage.data") << "this is not a data file\n";
+    std::ofstream(dir / "truncated.data")
+        << "LAMMPS data\n\n3 atoms\n2 atom types\n0 5 xlo xhi\n0 5 ylo yhi\n0 5 zlo zhi\n\n"
+           "Atoms # sphere\n\n1 1 1 1.909859317102744 1 1 1\n";
+  }
+  expectOneLineError(runChute("run " + (dir / "unknown.toml").string() + " --out " + out.string()),
+                     "frobnicate");
+  expectOneLineError(runChute("run " + (dir / "broken.toml").string() + " --out " + out.string()),
+                     "broken.toml");
+  expectOneLineError(runChute("run --set init=" + (dir / "missing.data").string() + " --out " +
+                              out.string()),
+                     "missing.data");
+  expectOneLineError(runChute("run --set init=" + (dir / "garbage.data").string() + " --out " +
+                              out.string()),
+                     "garbage.data");
+  expectOneLineError(runChute("run --set init=" + (dir / "truncated.data").string() + " --out " +
+                              out.string()),
+                     "truncated.data");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CommandLine, RefusesToOverwriteAnEarlierRun) {
+  const fs::path out = scratch("existing");
+  fs::create_directories(out);
+  std::ofstream(out / "thermo.csv") << "precious\n";
+  expectOneLineError(runChute(std::string("run ") + kSmall + " --out " + out.string()),
+                     "not empty");
+  std::ifstream in(out / "thermo.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "precious");
+}
+
+TEST(CommandLine, ABlownUpSimulationStopsWithAnError) {
+  const fs::path dir = scratch("blowup");
+  fs::create_directories(dir);
+  // Two spheres almost on top of each other: the contact force is enormous.
+  std::ofstream(dir / "overlap.data")
+      << "LAMMPS data\n\n2 atoms\n2 atom types\n0 6 xlo xhi\n0 6 ylo yhi\n0 6 zlo zhi\n\n"
+         "Atoms # sphere\n\n1 1 1 1.909859317102744 3 3 3\n2 1 1 1.909859317102744 3 3 3.02\n";
+  const fs::path out = dir / "out";
+  const Result r = runChute("run --quiet --no-plots --set time=1 --set lx=6 --set ly=6 --set init=" +
+                            (dir / "overlap.data").string() + " --out " + out.string());
+  expectOneLineError(r, "blew up");
+  EXPECT_TRUE(fs::exists(out / "thermo.csv")) << "what was written before the failure is kept";
+}
+
+TEST(CommandLine, HelpListsEverySettingWithUnitAndDefault) {
+  const Result r = runChute("--help");
+  EXPECT_EQ(r.exitCode, 0);
+  for (const char* key : {"n ", "lx", "ly", "theta", "time", "dt", "kn", "kt", "gamma_n",
+                          "gamma_t", "mu", "seed", "law", "init"})
+    EXPECT_NE(r.out.find(std::string("  ") + key), std::string::npos) << key;
+  EXPECT_NE(r.out.find("m g/d"), std::string::npos);
+  EXPECT_NE(r.out.find("tau"), std::string::npos);
+}
