@@ -27,7 +27,7 @@ target_compile_options(chute_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
 
 add_library(chute_tuning INTERFACE)
 # No -ffast-math: results must be reproducible bit for bit and comparable with LAMMPS.
-target_compile_options(chute_tuning INTERFACE $<$<CONFIG:Release>:-O3> -fno-math-errno)
+target_compile_options(chute_tuning INTERFACE $<$<CONFIG:Release>:-O3> -fno-math-errno -ffp-contract=off)
 if(CHUTE_NATIVE)
   target_compile_options(chute_tuning INTERFACE -march=native)
 endif()

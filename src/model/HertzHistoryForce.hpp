@@ -2,6 +2,7 @@
 // tangential spring, shear history and Coulomb truncation (paper Eqs. 1-3).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "model/ContactParams.hpp"
@@ -33,10 +34,11 @@ struct ContactLaw {
   // 1 in a time step. 0 in a setup pass: forces from the stored history, which is left exactly
   // as it was (so that a rebuilt or resumed state continues bit for bit).
   double advance = 1.0;
+  double ktInv = 0.0; // 1/k_t, or 0 without a tangential spring
 
   static ContactLaw from(const ContactParams& p, double dt) {
-    return {p.kn, p.kt, p.gammaN, p.gammaT, p.mu, dt, p.model == ContactModel::Hertz ? 1.0 : 0.0,
-            1.0};
+    return {p.kn, p.kt,  p.gammaN, p.gammaT, p.mu, dt, p.model == ContactModel::Hertz ? 1.0 : 0.0,
+            1.0,  p.kt > 0.0 ? 1.0 / p.kt : 0.0};
   }
   ContactLaw setupPass() const {
     ContactLaw l = *this;
@@ -49,12 +51,13 @@ struct ContactLaw {
 // branches on data so that it inlines into a vectorised loop over pairs; the operation order
 // follows LAMMPS pair gran/hertz/history so that the two codes agree to round-off.
 // touching/plastic are written as 0 or 1. Reads: in, law. Writes: out, s*, touching, plastic.
-inline void evaluateContact(const ContactLaw& law, const ContactInput& in, double& sx, double& sy,
+[[gnu::always_inline]] inline void evaluateContact(const ContactLaw& law, const ContactInput& in, double& sx, double& sy,
                             double& sz, double& touching, double& plastic, ContactOutput& out) {
   const double rsq = in.dx * in.dx + in.dy * in.dy + in.dz * in.dz;
   const double contact = rsq < kDiameter * kDiameter ? 1.0 : 0.0;
-  // Keep r finite for non-touching pairs; their result is masked to zero below.
-  const double r = contact > 0.0 ? std::sqrt(rsq) : kDiameter;
+  // Everything is computed for every pair and masked by `contact`: no data-dependent branches
+  // and no operation that could produce NaN for a non-touching pair.
+  const double r = std::sqrt(rsq);
   const double rinv = 1.0 / r;
   const double rsqinv = rinv * rinv;
 
@@ -72,7 +75,7 @@ inline void evaluateContact(const ContactLaw& law, const ContactInput& in, doubl
   const double wr2 = (kRadius * in.wiy + kRadius * in.wjy) * rinv;
   const double wr3 = (kRadius * in.wiz + kRadius * in.wjz) * rinv;
 
-  const double delta = kDiameter - r;
+  const double delta = std::max(kDiameter - r, 0.0);
   const double damp = in.meff * law.gammaN * vnnr * rsqinv;
   const double poly = law.hertz > 0.0 ? std::sqrt(delta / kDiameter) : 1.0;
   const double ccel = (law.kn * delta * rinv - damp) * poly; // F_n = ccel * r_ij
@@ -101,10 +104,11 @@ inline void evaluateContact(const ContactLaw& law, const ContactInput& in, doubl
   // Coulomb criterion |F_t| <= mu |F_n|: rescale the spring so that the force sits on the limit.
   const double fs = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
   const double fnLimit = law.mu * std::fabs(ccel * r);
-  const double slip = (fs > fnLimit && contact > 0.0) ? 1.0 : 0.0;
-  const double scale = slip > 0.0 ? (shrmag != 0.0 ? fnLimit / fs : 0.0) : 1.0;
-  const double gtOverKt = law.kt > 0.0 ? gt / law.kt : 0.0;
-  const bool respring = slip > 0.0 && shrmag != 0.0;
+  const double slip = ((fs > fnLimit) & (contact > 0.0)) ? 1.0 : 0.0;
+  const double ratio = fnLimit / std::max(fs, 1e-300); // used only where fs > fnLimit >= 0
+  const double scale = slip > 0.0 ? (shrmag != 0.0 ? ratio : 0.0) : 1.0;
+  const double gtOverKt = gt * law.ktInv;
+  const bool respring = (slip > 0.0) & (shrmag != 0.0);
   s1 = respring ? scale * (s1 + gtOverKt * vtr1) - gtOverKt * vtr1 : s1;
   s2 = respring ? scale * (s2 + gtOverKt * vtr2) - gtOverKt * vtr2 : s2;
   s3 = respring ? scale * (s3 + gtOverKt * vtr3) - gtOverKt * vtr3 : s3;
