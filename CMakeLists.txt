@@ -25,6 +25,12 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(chute_warnings INTERFACE)
 target_compile_options(chute_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
+# The scripts build with clang++: GCC 12 does not if-convert the branch-free contact loop and
+# leaves it scalar (about 1.5x slower on one core, measured); both compilers give correct results.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(STATUS "chute: ${CMAKE_CXX_COMPILER_ID} leaves the pair loop scalar; clang++ vectorises it")
+endif()
+
 add_library(chute_tuning INTERFACE)
 # No -ffast-math: results must be reproducible bit for bit and comparable with LAMMPS.
 target_compile_options(chute_tuning INTERFACE $<$<CONFIG:Release>:-O3> -fno-math-errno -ffp-contract=off)

@@ -13,9 +13,9 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <vector>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include "io/LammpsData.hpp"
 #include "io/LammpsDeck.hpp"
@@ -32,19 +32,27 @@ namespace {
 
 constexpr const char* kLmp = "/usr/bin/lmp";
 constexpr std::int64_t kSteps = 400; // 0.04 tau: about eight Hooke contact durations
+constexpr std::int64_t kDumpEvery = 100;
+// A skin five times smaller than production's, so that both codes rebuild their lists (and
+// carry the shear history through the rebuild) several times within kSteps.
+constexpr double kCheckSkin = 0.02;
 
-// Tolerances, in units of d, sqrt(g d), sqrt(g/d) and the mean contact force. Both codes do the
-// same operations on the same doubles except for a few one-ulp differences (LAMMPS's 1/rsq
-// against chute's rinv^2, sin(156 deg) against sin(24 deg) in fix gravity chute, ghost images
-// against nearest-image wrapping, dtf/0.4/(R^2 m) against dtf m/I). Measured after 400 steps
-// of a pile with several thousand contacts: |dx| ~ 1e-15, |dv| ~ 1e-13, |dw| ~ 1e-12 and
-// |dF|/<F> ~ 1e-12 at most (see the report printed by the tests). The bounds leave two to three
-// decades of room for other compilers and thread counts; a wrong constant (a factor 2 in k_n)
-// gives differences of order one, ten decades above them.
-constexpr double kTolX = 1e-12;
-constexpr double kTolV = 1e-10;
+// Tolerances, in units of d, sqrt(g d), sqrt(g/d) and of the mean contact force <F>. Both codes
+// do the same operations on the same doubles except for one-ulp differences: LAMMPS's 1/rsq
+// against chute's rinv^2, sin(156 deg) against sin(24 deg) in fix gravity chute, the inertia
+// as dtf/0.4/(R^2 m) against dtf m/I, and above all the ghost coordinate x_j + L (rounded to
+// an ulp of 6..12, 1.8e-15 d) against chute's nearest-image x_i - x_j - L. The last one enters
+// the overlap and so the force as k_n * 1e-15 ~ 2e-10 mg on spheres with a contact across a
+// periodic face; spheres without one agree to ~1e-14 mg at step 0 (kTolKernel checks that).
+// Measured maxima over steps 100..400 (Hooke, the more chaotic law; Hertz is 10-100x smaller):
+// |dx| 4.7e-14, |dv| 1.8e-11, |dw| 3.6e-11, |dF|/<F> 4.4e-10, growing by about e per 100 steps.
+// The bounds leave 20-200x of room for other compilers, FMA contraction and thread counts; a
+// factor 2 in k_n gives differences of order one, six or more decades above them.
+constexpr double kTolX = 1e-11;
+constexpr double kTolV = 1e-9;
 constexpr double kTolW = 1e-9;
-constexpr double kTolF = 1e-9;
+constexpr double kTolF = 1e-8;
+constexpr double kTolKernel = 1e-13;
 
 // One atom of a LAMMPS custom dump: id type x y z vx vy vz omegax omegay omegaz fx fy fz.
 struct DumpAtom {
@@ -75,12 +83,24 @@ std::map<long long, Snapshot> readDump(const fs::path& path) {
         for (double* c : {d.x, d.v, d.w, d.f})
           in >> c[0] >> c[1] >> c[2];
         if (!in)
-          throw std::runtime_error(fmt::format("{}: truncated snapshot of step {}", path.string(), step));
+          throw std::runtime_error(
+              fmt::format("{}: truncated snapshot of step {}", path.string(), step));
         snap[id] = d;
       }
     }
   }
   return out;
+}
+
+// "Neighbor list builds = N" of a LAMMPS log, or -1.
+long long lammpsNeighbourBuilds(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  long long builds = -1;
+  while (std::getline(in, line))
+    if (line.rfind("Neighbor list builds = ", 0) == 0)
+      builds = std::stoll(line.substr(23));
+  return builds;
 }
 
 SimulationParams chuteParams(ContactModel model) {
@@ -95,8 +115,9 @@ SimulationParams chuteParams(ContactModel model) {
   return p;
 }
 
-// Bed and 600 spheres thrown down at 2 sqrt(g d) so that the pile lands and compacts within
-// about 1.5 tau; one state per law, since a Hertz-settled pile is not at rest under Hooke.
+// Bed and 600 spheres with random velocities of order sqrt(g d), which melt the lattice, thrown
+// down at 4 sqrt(g d): after 3 tau the pile has landed, compacted and flows densely. One state
+// per law, since a Hertz-settled pile is far from rest under Hooke and vice versa.
 const ParticleStore& densePile(ContactModel model) {
   static std::map<ContactModel, ParticleStore> cache;
   auto it = cache.find(model);
@@ -108,34 +129,30 @@ const ParticleStore& densePile(ContactModel model) {
   const double bedTop = buildRoughBed(RoughBedParams{}, p.box, rng, store, 1);
   PileParams pile;
   pile.count = 600;
-  pile.initialSpeed = std::atof(std::getenv("IS") ? std::getenv("IS") : "0.1");
+  pile.initialSpeed = 1.0;
   buildPile(pile, p.box, bedTop, rng, store, static_cast<std::int32_t>(store.size() + 1));
   for (std::size_t k = 0; k < store.size(); ++k)
     if (store.isMobile(k))
-      store.vz[k] -= std::atof(std::getenv("VZ") ? std::getenv("VZ") : "2");
+      store.vz[k] -= 4.0;
   Simulation sim(p, std::move(store));
-  for (int q = 0; q < std::atoi(std::getenv("NQ") ? std::getenv("NQ") : "20"); ++q) {
-    sim.run(1000);
-    std::size_t nc = 0;
-    for (double t : sim.history().touching) nc += t > 0.0 ? 1 : 0;
-    double ke = 0, zmax = 0;
-    for (std::size_t k = 0; k < sim.particles().size(); ++k) {
-      ke += 0.5 * (sim.particles().vx[k] * sim.particles().vx[k] + sim.particles().vz[k] * sim.particles().vz[k]);
-      zmax = std::max(zmax, sim.particles().z[k]);
-    }
-    std::cout << "DBG t=" << sim.time() << " contacts " << nc << " ke " << ke << " zmax " << zmax << "\n";
-  }
+  sim.run(30000);
   return cache.emplace(model, sim.particles()).first->second;
 }
 
 struct Differences {
-  double x = 0, v = 0, w = 0, f = 0; // largest |difference|; f relative to the mean contact force
+  double x = 0, v = 0, w = 0, f = 0; // largest |difference|; f relative to <F>
+  double fInterior = 0;              // f over spheres with no contact across a periodic face
   std::size_t matched = 0;
+  void include(const Differences& o) {
+    x = std::max(x, o.x), v = std::max(v, o.v), w = std::max(w, o.w), f = std::max(f, o.f);
+    fInterior = std::max(fInterior, o.fInterior);
+  }
 };
 
 // chute's state against a LAMMPS snapshot, matched by id. Positions are compared modulo the
 // box (LAMMPS remaps into the box at reneighbouring, chute at its own rebuilds); forces only for
 // mobile spheres, since fix freeze zeroes the bed's while chute keeps the contact sum there.
+// LAMMPS's f of a mobile sphere is the contact sum plus fix gravity's m g, as is chute's.
 Differences compare(const Snapshot& lmp, const ParticleStore& s, const PeriodicBox& box,
                     double forceScale) {
   Differences d;
@@ -146,51 +163,76 @@ Differences compare(const Snapshot& lmp, const ParticleStore& s, const PeriodicB
       continue;
     const DumpAtom& a = it->second;
     ++d.matched;
-    d.x = std::max(d.x, norm(box.wrapDx(a.x[0] - s.x[k]), box.wrapDy(a.x[1] - s.y[k]),
-                             a.x[2] - s.z[k]));
+    d.x = std::max(d.x,
+                   norm(box.wrapDx(a.x[0] - s.x[k]), box.wrapDy(a.x[1] - s.y[k]), a.x[2] - s.z[k]));
     d.v = std::max(d.v, norm(a.v[0] - s.vx[k], a.v[1] - s.vy[k], a.v[2] - s.vz[k]));
     d.w = std::max(d.w, norm(a.w[0] - s.wx[k], a.w[1] - s.wy[k], a.w[2] - s.wz[k]));
-    if (s.isMobile(k))
-      d.f = std::max(d.f, norm(a.f[0] - s.fx[k], a.f[1] - s.fy[k], a.f[2] - s.fz[k]) / forceScale);
+    if (!s.isMobile(k))
+      continue;
+    const double df = norm(a.f[0] - s.fx[k], a.f[1] - s.fy[k], a.f[2] - s.fz[k]) / forceScale;
+    d.f = std::max(d.f, df);
+    const double margin = kDiameter + kCheckSkin;
+    if (s.x[k] > margin && s.x[k] < box.lx - margin && s.y[k] > margin && s.y[k] < box.ly - margin)
+      d.fInterior = std::max(d.fInterior, df);
   }
   return d;
 }
 
-// Mean |F| over touching pairs: the force scale that "round-off" of a force is measured against.
+// Mean |F| over the pairs in contact (the only ones with a nonzero pair force): the scale that
+// round-off of a force is measured against.
 double meanContactForce(const Simulation& sim) {
-  const auto& h = sim.history();
   const auto& pf = sim.pairForces();
   double sum = 0;
   std::size_t n = 0;
-  for (std::size_t k = 0; k < h.touching.size(); ++k)
-    if (h.touching[k] > 0.0) {
-      sum += std::sqrt(pf.fx[k] * pf.fx[k] + pf.fy[k] * pf.fy[k] + pf.fz[k] * pf.fz[k]);
+  for (std::size_t k = 0; k < pf.fx.size(); ++k) {
+    const double f = std::sqrt(pf.fx[k] * pf.fx[k] + pf.fy[k] * pf.fy[k] + pf.fz[k] * pf.fz[k]);
+    if (f > 0.0) {
+      sum += f;
       ++n;
     }
+  }
   return n > 0 ? sum / static_cast<double>(n) : 1.0;
 }
 
 struct CrossCheck {
-  Differences start, end; // at step 0 (LAMMPS setup forces) and after kSteps
-  std::size_t atoms = 0, contacts = 0, maxSliding = 0, slidContacts = 0;
+  Differences start; // at step 0: LAMMPS's setup forces against those of chute's constructor
+  Differences worst; // over the snapshots after step 0
+  bool matchedEverywhere = true; // every sphere found in every snapshot
+  std::size_t atoms = 0, mobile = 0, contacts = 0, maxSliding = 0, slidContacts = 0;
+  long long chuteRebuilds = 0, lammpsRebuilds = 0;
   double forceScale = 1.0;
 };
 
 std::uint64_t pairKey(std::int32_t a, std::int32_t b) {
-  return static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b));
+  return static_cast<std::uint64_t>(std::min(a, b)) << 32 |
+         static_cast<std::uint32_t>(std::max(a, b));
 }
 
-// Writes the dense pile to a data file, runs LAMMPS on it with the deck chute writes (with k_n
-// scaled by lammpsKnFactor, 1 for the true deck), runs chute from the same file, and compares.
-CrossCheck crossCheck(ContactModel model, double lammpsKnFactor) {
+// Sets OpenMP's thread count for a scope.
+class OmpThreads {
+public:
+  explicit OmpThreads(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~OmpThreads() { omp_set_num_threads(saved_); }
+  OmpThreads(const OmpThreads&) = delete;
+  OmpThreads& operator=(const OmpThreads&) = delete;
+
+private:
+  int saved_;
+};
+
+// Writes `initial` to a data file, runs LAMMPS on it with the deck chute writes for p (with
+// k_n scaled by lammpsKnFactor, 1 for the true deck), runs chute from the same file, compares.
+CrossCheck crossCheck(const std::string& label, SimulationParams p, const ParticleStore& initial,
+                      double lammpsKnFactor) {
   std::string templ = ::testing::TempDir() + "chute-lammps-XXXXXX";
   if (mkdtemp(templ.data()) == nullptr)
     throw std::runtime_error("mkdtemp failed for " + templ);
   const fs::path dir = templ;
 
-  SimulationParams p = chuteParams(model);
-  writeLammpsData((dir / "state.data").string(), densePile(model), p.box);
-  // LAMMPS starts with zero shear history and reads the rounded-trip doubles: so does chute.
+  p.skin = kCheckSkin;
+  writeLammpsData((dir / "state.data").string(), initial, p.box);
+  // LAMMPS starts with zero shear history from the round-tripped doubles of the file: so must
+  // chute, or the two would differ by the history of the settling run.
   LammpsState st = readLammpsData((dir / "state.data").string());
   p.box = st.box;
   Simulation sim(p, std::move(st.particles));
@@ -202,6 +244,7 @@ CrossCheck crossCheck(ContactModel model, double lammpsKnFactor) {
   o.steps = kSteps;
   o.thermoEvery = kSteps;
   o.dumpFile = "final.dump";
+  o.dumpEvery = kDumpEvery;
   {
     std::ofstream deck(dir / "in.chute");
     deck << lammpsDeck(deckParams, o);
@@ -211,15 +254,20 @@ CrossCheck crossCheck(ContactModel model, double lammpsKnFactor) {
   if (std::system(cmd.c_str()) != 0)
     throw std::runtime_error("LAMMPS failed; see " + (dir / "log.lammps").string());
   const auto dump = readDump(dir / "final.dump");
-  if (!dump.count(0) || !dump.count(kSteps))
-    throw std::runtime_error("dump lacks step 0 or the final step: " + (dir / "final.dump").string());
+  if (!dump.count(0))
+    throw std::runtime_error("dump lacks step 0: " + (dir / "final.dump").string());
 
   CrossCheck c;
+  c.atoms = sim.particles().size();
+  c.mobile = sim.particles().mobileCount();
+  c.lammpsRebuilds = lammpsNeighbourBuilds(dir / "log.lammps");
   c.forceScale = meanContactForce(sim);
   c.start = compare(dump.at(0), sim.particles(), p.box, c.forceScale);
 
+  std::string growth;
   std::set<std::uint64_t> slid;
-  for (std::int64_t s = 0; s < kSteps; ++s) {
+  const std::int64_t rebuildsBefore = sim.rebuildCount();
+  for (std::int64_t s = 1; s <= kSteps; ++s) {
     sim.step();
     const auto& h = sim.history();
     const auto& list = sim.pairs();
@@ -231,54 +279,89 @@ CrossCheck crossCheck(ContactModel model, double lammpsKnFactor) {
         slid.insert(pairKey(ids[list.i[k]], ids[list.j[k]]));
       }
     c.maxSliding = std::max(c.maxSliding, sliding);
+    if (s % kDumpEvery == 0) {
+      const auto snap = dump.find(s);
+      if (snap == dump.end())
+        throw std::runtime_error(fmt::format("dump lacks step {}", s));
+      const Differences d = compare(snap->second, sim.particles(), p.box, c.forceScale);
+      c.worst.include(d);
+      c.matchedEverywhere = c.matchedEverywhere && d.matched == c.atoms;
+      growth += fmt::format("[ lammps   ]   step {:3}: |dx| {:.1e} |dv| {:.1e} |dw| {:.1e} "
+                            "|dF|/<F> {:.1e}\n",
+                            s, d.x, d.v, d.w, d.f);
+    }
   }
+  c.chuteRebuilds = sim.rebuildCount() - rebuildsBefore;
   c.slidContacts = slid.size();
-  for (double t : sim.history().touching)
-    c.contacts += t > 0.0 ? 1 : 0;
-  c.atoms = sim.particles().size();
-  c.end = compare(dump.at(kSteps), sim.particles(), p.box, c.forceScale);
+  for (double f : sim.pairForces().fx)
+    c.contacts += f != 0.0 ? 1 : 0;
 
   std::cout << fmt::format(
-      "[ lammps   ] {} kn x{}: {} spheres, {} contacts, <F> = {:.3g} mg, at most {} sliding at once, "
-      "{} distinct contacts slid\n"
-      "[ lammps   ] step 0: |dx| {:.2e} |dv| {:.2e} |dw| {:.2e} |dF|/<F> {:.2e}\n"
-      "[ lammps   ] step {}: |dx| {:.2e} |dv| {:.2e} |dw| {:.2e} |dF|/<F> {:.2e}\n",
-      model == ContactModel::Hertz ? "Hertz" : "Hooke", lammpsKnFactor, c.atoms, c.contacts,
-      c.forceScale, c.maxSliding, c.slidContacts, c.start.x, c.start.v, c.start.w, c.start.f,
-      kSteps, c.end.x, c.end.v, c.end.w, c.end.f);
+      "[ lammps   ] {}: {} spheres, {} contacts at the end, <F> = {:.3g} mg, at most {} sliding "
+      "at once, {} distinct contacts slid; list rebuilds: chute {}, LAMMPS {}\n"
+      "[ lammps   ]   step   0: |dF|/<F> {:.1e} ({:.1e} away from the periodic faces)\n{}",
+      label, c.atoms, c.contacts, c.forceScale, c.maxSliding, c.slidContacts, c.chuteRebuilds,
+      c.lammpsRebuilds, c.start.f, c.start.fInterior, growth);
   fs::remove_all(dir);
   return c;
 }
 
-bool haveLammps() { return fs::exists(kLmp); }
+bool haveLammps() {
+  return fs::exists(kLmp);
+}
 
 void expectAgreement(const CrossCheck& c) {
-  // Every sphere must be present in both (none lost by LAMMPS, none renumbered by chute).
-  EXPECT_EQ(c.end.matched, c.atoms);
+  // Every sphere present in both codes at every snapshot: none lost by LAMMPS, none renumbered.
+  ASSERT_GE(c.mobile, 600u);
   EXPECT_EQ(c.start.matched, c.atoms);
-  // The state must exercise the law: many contacts, and the Coulomb branch taken often.
-  EXPECT_GT(c.contacts, c.atoms);
-  EXPECT_GT(c.maxSliding, 20u);
-  EXPECT_GT(c.slidContacts, 100u);
+  EXPECT_TRUE(c.matchedEverywhere);
+  // The state must exercise what is compared: a dense pile (mean coordination above 2), the
+  // Coulomb branch taken often, and the history carried through list rebuilds in both codes.
+  EXPECT_GT(c.contacts, c.mobile);
+  EXPECT_GT(c.maxSliding, 100u);
+  EXPECT_GT(c.slidContacts, 300u);
+  EXPECT_GE(c.chuteRebuilds, 2);
+  EXPECT_GE(c.lammpsRebuilds, 2);
+  EXPECT_EQ(c.start.x, 0.0); // both read the same doubles
+  EXPECT_LT(c.start.fInterior, kTolKernel);
   EXPECT_LT(c.start.f, kTolF);
-  EXPECT_LT(c.end.x, kTolX);
-  EXPECT_LT(c.end.v, kTolV);
-  EXPECT_LT(c.end.w, kTolW);
-  EXPECT_LT(c.end.f, kTolF);
+  EXPECT_LT(c.worst.x, kTolX);
+  EXPECT_LT(c.worst.v, kTolV);
+  EXPECT_LT(c.worst.w, kTolW);
+  EXPECT_LT(c.worst.f, kTolF);
 }
 
 } // namespace
 
+// The comparison is of arithmetic, which chute makes independent of the thread count; one
+// thread keeps the wall time independent of the machine's load (with both cores busy elsewhere,
+// every OpenMP barrier waits for a time slice and a step costs milliseconds instead of ~60 us).
+
 TEST(LammpsCrossCheck, HertzAgreesToRoundOff) {
   if (!haveLammps())
     GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
-  expectAgreement(crossCheck(ContactModel::Hertz, 1.0));
+  OmpThreads one(1);
+  expectAgreement(
+      crossCheck("Hertz", chuteParams(ContactModel::Hertz), densePile(ContactModel::Hertz), 1.0));
 }
 
 TEST(LammpsCrossCheck, HookeAgreesToRoundOff) {
   if (!haveLammps())
     GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
-  expectAgreement(crossCheck(ContactModel::Hooke, 1.0));
+  OmpThreads one(1);
+  expectAgreement(
+      crossCheck("Hooke", chuteParams(ContactModel::Hooke), densePile(ContactModel::Hooke), 1.0));
+}
+
+// gamma_t = 0 in the paper leaves the tangential damping and its term in the Coulomb rescaling
+// unexercised; LAMMPS's default gamma_t = gamma_n / 2 covers them (and the deck's doubling of it).
+TEST(LammpsCrossCheck, HertzWithTangentialDampingAgreesToRoundOff) {
+  if (!haveLammps())
+    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  OmpThreads one(1);
+  SimulationParams p = chuteParams(ContactModel::Hertz);
+  p.contact.gammaT = 0.5 * p.contact.gammaN;
+  expectAgreement(crossCheck("Hertz, gamma_t = gamma_n/2", p, densePile(ContactModel::Hertz), 1.0));
 }
 
 // The check must be able to fail: LAMMPS given the paper's k_n without the Hertz factor 2
@@ -286,9 +369,11 @@ TEST(LammpsCrossCheck, HookeAgreesToRoundOff) {
 TEST(LammpsCrossCheck, UndoubledHertzStiffnessIsDetected) {
   if (!haveLammps())
     GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
-  const CrossCheck c = crossCheck(ContactModel::Hertz, 0.5);
+  OmpThreads one(1);
+  const CrossCheck c = crossCheck("Hertz, LAMMPS k_n not doubled", chuteParams(ContactModel::Hertz),
+                                  densePile(ContactModel::Hertz), 0.5);
   EXPECT_GT(c.start.f, 1e6 * kTolF);
-  EXPECT_GT(c.end.x, 1e3 * kTolX);
-  EXPECT_GT(c.end.v, 1e3 * kTolV);
-  EXPECT_GT(c.end.f, 1e6 * kTolF);
+  EXPECT_GT(c.worst.x, 1e6 * kTolX);
+  EXPECT_GT(c.worst.v, 1e6 * kTolV);
+  EXPECT_GT(c.worst.f, 1e6 * kTolF);
 }

@@ -11,7 +11,7 @@ struct DeckOptions {
   std::string dataFile = "state.data"; // read_data target, relative to the deck
   long long steps = 1000;
   long long thermoEvery = 1000;
-  std::string dumpFile;      // empty: no dump; else a final dump of id x y z vx vy vz fx fy fz
+  std::string dumpFile; // empty: no dump; else id type x y z v omega f, sorted by id, %.17g
   long long dumpEvery = 0;   // 0: dump only at the end
 };
 

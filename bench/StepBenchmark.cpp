@@ -1,0 +1,110 @@
+// Benchmarks of the full step and its parts on the paper's flowing chute, with counters that
+// compare across codes: particle-steps per second and ns per particle-step.
+#include <benchmark/benchmark.h>
+
+#include "BenchmarkStates.hpp"
+#include "kernels/PairForces.hpp"
+
+using namespace chute;
+
+namespace {
+void setCounters(benchmark::State& state, const Simulation& sim, std::int64_t stepsPerIter) {
+  const double n = static_cast<double>(sim.particles().size());
+  const double work = n * static_cast<double>(stepsPerIter);
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(work, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["ns_per_particle_step"] = benchmark::Counter(
+      work * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  std::int64_t contacts = 0;
+  for (double t : sim.history().touching)
+    contacts += t > 0;
+  state.counters["contacts_per_particle"] = static_cast<double>(contacts) / n;
+  state.counters["list_pairs_per_particle"] = static_cast<double>(sim.pairs().size()) / n;
+  state.counters["particles"] = n;
+}
+
+// Bytes held per particle by the store, the list, the history and the pair forces.
+double bytesPerParticle(const Simulation& sim) {
+  const auto& p = sim.particles();
+  const double store = static_cast<double>(p.size()) * (16 * sizeof(double) + sizeof(std::int32_t) + 1 +
+                                                        3 * sizeof(double) /* rebuild origin */);
+  const auto& l = sim.pairs();
+  const double list = static_cast<double>(l.i.size() * 2 + l.secondPairs.size() + l.firstBegin.size() +
+                                          l.secondBegin.size()) * sizeof(std::uint32_t);
+  const double history = static_cast<double>(sim.history().sx.size()) * 5 * sizeof(double);
+  const double forces = static_cast<double>(sim.pairForces().fx.size()) * 6 * sizeof(double);
+  return (store + list + history + forces) / static_cast<double>(p.size());
+}
+
+void BM_FullStep(benchmark::State& state) {
+  Simulation sim =
+      bench::tiledFlow(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const std::int64_t steps = 10;
+  for (auto _ : state)
+    sim.run(steps);
+  setCounters(state, sim, steps);
+  state.counters["bytes_per_particle"] = bytesPerParticle(sim);
+}
+
+void BM_PairKernel(benchmark::State& state) {
+  Simulation sim = bench::tiledFlow(1, 1);
+  ContactHistory history = sim.history();
+  PairForceArrays out;
+  const ContactLaw law = ContactLaw::from(sim.params().contact, sim.params().dt).setupPass();
+  for (auto _ : state) {
+    computePairForces(law, sim.particles(), sim.params().box, sim.pairs(), history, out);
+    benchmark::DoNotOptimize(out.fx.data());
+  }
+  setCounters(state, sim, 1);
+}
+
+void BM_Gather(benchmark::State& state) {
+  Simulation sim = bench::tiledFlow(1, 1);
+  ParticleStore store = sim.particles();
+  for (auto _ : state) {
+    gatherPairForces(sim.pairs(), sim.pairForces(), store);
+    benchmark::DoNotOptimize(store.fx.data());
+  }
+  setCounters(state, sim, 1);
+}
+
+void BM_NeighbourBuild(benchmark::State& state) {
+  Simulation sim = bench::tiledFlow(1, 1);
+  ParticleStore store = sim.particles();
+  MortonCellList cells;
+  cells.sortAndBin(store, sim.params().box, 1.0 + sim.params().skin);
+  VerletList list;
+  for (auto _ : state) {
+    list.build(store, sim.params().box, cells, 1.0 + sim.params().skin);
+    benchmark::DoNotOptimize(list.j.data());
+  }
+  setCounters(state, sim, 1);
+}
+
+void BM_MortonReorder(benchmark::State& state) {
+  Simulation sim = bench::tiledFlow(1, 1);
+  ParticleStore store = sim.particles();
+  MortonCellList cells;
+  for (auto _ : state) {
+    cells.sortAndBin(store, sim.params().box, 1.0 + sim.params().skin);
+    benchmark::DoNotOptimize(store.x.data());
+  }
+  setCounters(state, sim, 1);
+}
+} // namespace
+
+// Tilings of the 20 x 10 d base: N = 8000, 64 000, 512 000 and 2 000 000 mobile spheres.
+BENCHMARK(BM_FullStep)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FullStep)
+    ->Args({4, 2})
+    ->Args({8, 8})
+    ->Args({25, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_PairKernel)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_Gather)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_MortonReorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+BENCHMARK_MAIN();
