@@ -8,10 +8,10 @@ void PairForceArrays::resize(std::size_t pairs) {
     c->resize(pairs);
 }
 
-void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
-                       const VerletList& list, ContactHistory& history, PairForceArrays& out) {
+namespace {
+void pairLoop(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
+              const VerletList& list, ContactHistory& history, PairForceArrays& out) {
   const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(list.size());
-  out.resize(list.size());
   const std::uint32_t* pi = list.i.data();
   const std::uint32_t* pj = list.j.data();
   const double *x = store.x.data(), *y = store.y.data(), *z = store.z.data();
@@ -50,6 +50,18 @@ void computePairForces(const ContactLaw& law, const ParticleStore& store, const 
     oty[k] = o.ty;
     otz[k] = o.tz;
   }
+}
+} // namespace
+
+void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
+                       const VerletList& list, ContactHistory& history, PairForceArrays& out) {
+  out.resize(list.size());
+#ifdef CHUTE_SLOW_PAIR_KERNEL
+  // Built only by tools/perf-gate-selftest.sh: a read-only extra pass doubles the kernel's cost
+  // (the physics is unchanged), to show that the performance gate catches a slower kernel.
+  pairLoop(law.setupPass(), store, box, list, history, out);
+#endif
+  pairLoop(law, store, box, list, history, out);
 }
 
 void gatherPairForces(const VerletList& list, const PairForceArrays& pairs, ParticleStore& store) {
