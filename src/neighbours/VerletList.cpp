@@ -12,7 +12,6 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
   const std::size_t n = store.size();
   const double cut2 = cutoff * cutoff;
   std::vector<std::vector<std::uint32_t>> localI, localJ;
-  std::vector<std::uint32_t> perParticle(n + 1, 0);
 
 #pragma omp parallel
   {
@@ -58,22 +57,30 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
       }
       std::sort(lj.begin() + static_cast<std::ptrdiff_t>(start), lj.end());
       li.resize(lj.size(), static_cast<std::uint32_t>(a));
-      perParticle[a + 1] = static_cast<std::uint32_t>(lj.size() - start);
     }
   }
 
-  firstBegin.assign(n + 1, 0);
-  for (std::size_t a = 0; a < n; ++a)
-    firstBegin[a + 1] = firstBegin[a] + perParticle[a + 1];
+  std::size_t total = 0;
+  for (const auto& l : localJ)
+    total += l.size();
   i.clear();
   j.clear();
-  i.reserve(firstBegin[n]);
-  j.reserve(firstBegin[n]);
+  i.reserve(total);
+  j.reserve(total);
   for (std::size_t t = 0; t < localI.size(); ++t) {
     i.insert(i.end(), localI[t].begin(), localI[t].end());
     j.insert(j.end(), localJ[t].begin(), localJ[t].end());
   }
 
+  index(n);
+}
+
+void VerletList::index(std::size_t n) {
+  firstBegin.assign(n + 1, 0);
+  for (std::uint32_t a : i)
+    ++firstBegin[a + 1];
+  for (std::size_t a = 0; a < n; ++a)
+    firstBegin[a + 1] += firstBegin[a];
   // Reverse index: for each slot, the pairs in which it is the second member, ascending.
   secondBegin.assign(n + 1, 0);
   for (std::uint32_t b : j)

@@ -26,6 +26,8 @@ struct VerletList {
   // The result does not depend on the number of threads.
   void build(const ParticleStore& store, const PeriodicBox& box, const MortonCellList& cells,
              double cutoff);
+  // Recomputes firstBegin, secondBegin and secondPairs from i and j (for n slots).
+  void index(std::size_t n);
 };
 
 } // namespace chute

@@ -21,6 +21,34 @@ Simulation::Simulation(SimulationParams params, ParticleStore particles)
   refresh();
 }
 
+Simulation::Simulation(SimulationParams params, SimulationState state)
+    : params_(params), law_(ContactLaw::from(params.contact, params.dt)),
+      store_(std::move(state.particles)), list_(std::move(state.list)),
+      history_(std::move(state.history)), x0_(std::move(state.x0)), y0_(std::move(state.y0)),
+      z0_(std::move(state.z0)), step_(state.step), rebuilds_(state.rebuilds) {
+  setTheta(state.thetaDeg);
+  params_.globalDamping = state.globalDamping;
+  list_.index(store_.size());
+  // The cell list is rebuilt from scratch at the next rebuild and needs no restoring; the forces
+  // of the last step came with the particles.
+}
+
+SimulationState Simulation::exportState() const {
+  SimulationState s;
+  s.particles = store_;
+  s.list.i = list_.i;
+  s.list.j = list_.j;
+  s.history = history_;
+  s.x0 = x0_;
+  s.y0 = y0_;
+  s.z0 = z0_;
+  s.step = step_;
+  s.rebuilds = rebuilds_;
+  s.thetaDeg = params_.thetaDeg;
+  s.globalDamping = params_.globalDamping;
+  return s;
+}
+
 void Simulation::setTheta(double thetaDeg) {
   params_.thetaDeg = thetaDeg;
   const double th = thetaDeg * kPi / 180.0;

@@ -12,15 +12,32 @@
 
 namespace chute {
 
+// Everything a step depends on, in slot order: restoring it continues a run bit for bit.
+struct SimulationState {
+  ParticleStore particles;            // including the forces of the last step
+  VerletList list;                    // pairs i, j (the per-particle indices are rebuilt)
+  ContactHistory history;             // parallel to list
+  std::vector<double> x0, y0, z0;     // positions at the last rebuild
+  std::int64_t step = 0;
+  std::int64_t rebuilds = 0;
+  double thetaDeg = 0;
+  double globalDamping = 0;
+};
+
 class Simulation {
 public:
   Simulation(SimulationParams params, ParticleStore particles);
+  // Continues exactly from an exported state; params must be those of the exporting run except
+  // tilt and global damping, which the state carries.
+  Simulation(SimulationParams params, SimulationState state);
+  SimulationState exportState() const;
 
   // One velocity-Verlet step; rebuilds the neighbour list when a sphere moved half the skin.
   void step();
   void run(std::int64_t steps);
-  // Changes the tilt without touching the state (used by protocols).
+  // Change the tilt or the global damping without touching the state (used by protocols).
   void setTheta(double thetaDeg);
+  void setGlobalDamping(double damping) { params_.globalDamping = damping; }
 
   const SimulationParams& params() const { return params_; }
   const ParticleStore& particles() const { return store_; }

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Side-by-side throughput of chute and LAMMPS (pair gran/hertz/history) on the paper's N = 8000
+# chute flowing at 24 degrees, from the same exported state, same skin and rebuild rule, run
+# alternately in one invocation. Prints particle-steps per second and the ratios.
+# Usage: bench/peer-lammps.sh [CHUTE_BINARY] [STEPS] [ROUNDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=$(realpath "${1:-build/chute}")
+steps=${2:-2000}
+rounds=${3:-2}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+command -v lmp > /dev/null || { echo "peer-lammps: lmp not found (Debian package lammps)"; exit 1; }
+
+echo "peer-lammps: preparing the flowing state (8 tau at 24 degrees, N = 8000)"
+OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set time=8 --set dump_every=0 --out "$work/state" > /dev/null
+atoms=$(grep -cE '^[0-9]+ [12] ' "$work/state/final.data")
+# The deck chute wrote, with the step count of this benchmark and quiet thermo.
+sed -e "s/^run .*/run $steps/" -e "s/^thermo [0-9]*/thermo $steps/" "$work/state/in.lammps" > "$work/state/bench.in"
+
+lammps_rate() { # ranks
+  (cd "$work/state" && OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np "$1" \
+    lmp -in bench.in -log "log.$1" -screen none > /dev/null)
+  awk -v n="$atoms" '/^Loop time of/ { printf "%.0f", n * $9 / $4 }' "$work/state/log.$1"
+}
+chute_rate() {
+  rm -rf "$work/c"
+  OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set init="$work/state/final.data" \
+    --set time="$(awk -v s="$steps" 'BEGIN { print s * 1e-4 }')" --set dump_every=0 \
+    --set thermo_every=1 --out "$work/c" > /dev/null
+  /usr/bin/python3 -c "import json,sys; print(round(json.load(open(sys.argv[1]))['particle_steps_per_second']))" "$work/c/summary.json"
+}
+
+printf "%-6s %16s %16s %16s %9s %9s\n" round "chute 2 thr" "lammps 2 ranks" "lammps 1 rank" "vs 2" "vs 1"
+for r in $(seq 1 "$rounds"); do
+  c=$(chute_rate); l2=$(lammps_rate 2); l1=$(lammps_rate 1)
+  printf "%-6s %16s %16s %16s %9.2f %9.2f\n" "$r" "$c" "$l2" "$l1" \
+    "$(awk -v a="$c" -v b="$l2" 'BEGIN{print a/b}')" "$(awk -v a="$c" -v b="$l1" 'BEGIN{print a/b}')"
+done
+echo "(particle-steps per second, $atoms spheres incl. bed, $steps steps per run, $(nproc) cores)"

@@ -1,0 +1,176 @@
+// Binary checkpoint format, version 1 (little-endian, as written by x86-64):
+//   "CHUTECK1" | u64 payload bytes | payload | u64 FNV-1a hash of the payload
+#include "io/Checkpoint.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "io/AtomicFile.hpp"
+
+namespace chute {
+
+namespace {
+constexpr char kMagic[8] = {'C', 'H', 'U', 'T', 'E', 'C', 'K', '1'};
+
+std::uint64_t fnv1a(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : bytes)
+    h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+class Writer {
+public:
+  template <class T> void pod(const T& v) {
+    buf_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void text(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    buf_ += s;
+  }
+  template <class T> void column(const std::vector<T>& v) {
+    pod<std::uint64_t>(v.size());
+    buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  const std::string& bytes() const { return buf_; }
+
+private:
+  std::string buf_;
+};
+
+class Reader {
+public:
+  Reader(const std::string& bytes, const std::string& path) : b_(bytes), path_(path) {}
+  template <class T> T pod() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, b_.data() + at_, sizeof v);
+    at_ += sizeof v;
+    return v;
+  }
+  std::string text() {
+    const auto n = pod<std::uint64_t>();
+    need(n);
+    std::string s = b_.substr(at_, n);
+    at_ += n;
+    return s;
+  }
+  template <class T> void column(std::vector<T>& v, std::uint64_t expected) {
+    const auto n = pod<std::uint64_t>();
+    if (n != expected)
+      throw std::runtime_error(fmt::format("{}: corrupt checkpoint: a column has {} entries, expected {}", path_, n, expected));
+    need(n * sizeof(T));
+    v.resize(n);
+    std::memcpy(v.data(), b_.data() + at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+  }
+  bool done() const { return at_ == b_.size(); }
+
+private:
+  void need(std::uint64_t n) const {
+    if (n > b_.size() - at_)
+      throw std::runtime_error(fmt::format("{}: corrupt checkpoint: a record runs past the end", path_));
+  }
+  const std::string& b_;
+  std::string path_;
+  std::size_t at_ = 0;
+};
+
+template <class Store, class F> void eachColumn(Store& p, F&& f) {
+  for (auto* c : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
+                  &p.tx, &p.ty, &p.tz, &p.invMass})
+    f(*c);
+}
+} // namespace
+
+void writeCheckpoint(const std::string& path, const Checkpoint& c) {
+  Writer w;
+  w.text(c.configToml);
+  w.text(c.protocolState);
+  w.pod(c.thermoBytes);
+  w.pod(c.dumpBytes);
+  const SimulationState& s = c.state;
+  w.pod(s.step);
+  w.pod(s.rebuilds);
+  w.pod(s.thetaDeg);
+  w.pod(s.globalDamping);
+  w.pod<std::uint64_t>(s.particles.size());
+  eachColumn(s.particles, [&](const std::vector<double>& col) { w.column(col); });
+  w.column(s.particles.id);
+  w.column(s.particles.type);
+  w.column(s.x0);
+  w.column(s.y0);
+  w.column(s.z0);
+  w.pod<std::uint64_t>(s.list.i.size());
+  w.column(s.list.i);
+  w.column(s.list.j);
+  for (const auto* h : {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching,
+                        &s.history.plastic})
+    w.column(*h);
+  const std::string& payload = w.bytes();
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.write(kMagic, sizeof kMagic);
+    const std::uint64_t n = payload.size(), hash = fnv1a(payload);
+    out.write(reinterpret_cast<const char*>(&n), sizeof n);
+    out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+    out.write(reinterpret_cast<const char*>(&hash), sizeof hash);
+  });
+}
+
+Checkpoint readCheckpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw std::runtime_error(fmt::format("{}: cannot open checkpoint", path));
+  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (file.size() < sizeof kMagic + 16 || std::memcmp(file.data(), kMagic, 7) != 0)
+    throw std::runtime_error(fmt::format("{}: not a chute checkpoint", path));
+  if (file[7] != kMagic[7])
+    throw std::runtime_error(
+        fmt::format("{}: checkpoint format version {}, this chute reads version 1", path, file[7]));
+  std::uint64_t n = 0, hash = 0;
+  std::memcpy(&n, file.data() + 8, sizeof n);
+  if (file.size() != 8 + 8 + n + 8)
+    throw std::runtime_error(fmt::format(
+        "{}: truncated checkpoint: {} bytes, expected {}", path, file.size(), 8 + 8 + n + 8));
+  const std::string payload = file.substr(16, n);
+  std::memcpy(&hash, file.data() + 16 + n, sizeof hash);
+  if (hash != fnv1a(payload))
+    throw std::runtime_error(fmt::format("{}: corrupt checkpoint: checksum mismatch", path));
+
+  Reader r(payload, path);
+  Checkpoint c;
+  c.configToml = r.text();
+  c.protocolState = r.text();
+  c.thermoBytes = r.pod<std::uint64_t>();
+  c.dumpBytes = r.pod<std::uint64_t>();
+  SimulationState& s = c.state;
+  s.step = r.pod<std::int64_t>();
+  s.rebuilds = r.pod<std::int64_t>();
+  s.thetaDeg = r.pod<double>();
+  s.globalDamping = r.pod<double>();
+  const auto particles = r.pod<std::uint64_t>();
+  eachColumn(s.particles, [&](std::vector<double>& col) { r.column(col, particles); });
+  r.column(s.particles.id, particles);
+  r.column(s.particles.type, particles);
+  r.column(s.x0, particles);
+  r.column(s.y0, particles);
+  r.column(s.z0, particles);
+  const auto pairs = r.pod<std::uint64_t>();
+  r.column(s.list.i, pairs);
+  r.column(s.list.j, pairs);
+  for (auto* h : {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching,
+                  &s.history.plastic})
+    r.column(*h, pairs);
+  if (!r.done())
+    throw std::runtime_error(fmt::format("{}: corrupt checkpoint: trailing bytes", path));
+  for (std::size_t k = 0; k < pairs; ++k)
+    if (s.list.i[k] >= particles || s.list.j[k] >= particles)
+      throw std::runtime_error(fmt::format("{}: corrupt checkpoint: pair {} names a missing slot", path, k));
+  return c;
+}
+
+} // namespace chute

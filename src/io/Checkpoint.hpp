@@ -1,0 +1,27 @@
+// Exact checkpoints: the whole SimulationState plus the run's configuration and output offsets,
+// in a checksummed binary file written atomically.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "sim/Simulation.hpp"
+
+namespace chute {
+
+struct Checkpoint {
+  std::string configToml;      // the effective configuration of the run
+  std::string protocolState;   // opaque text owned by the protocol driver (may be empty)
+  std::uint64_t thermoBytes = 0; // length of thermo.csv when the checkpoint was taken
+  std::uint64_t dumpBytes = 0;   // length of dump.lammpstrj when the checkpoint was taken
+  SimulationState state;
+};
+
+// Temporary file, fsync, rename: a kill at any moment leaves the previous checkpoint intact.
+void writeCheckpoint(const std::string& path, const Checkpoint& c);
+
+// Throws std::runtime_error with a one-line message naming the file when it is missing, not a
+// chute checkpoint, of another version, truncated, or fails its checksum.
+Checkpoint readCheckpoint(const std::string& path);
+
+} // namespace chute
