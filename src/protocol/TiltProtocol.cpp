@@ -1,0 +1,232 @@
+// The tilt-down state machine; every decision is a test on measured KE and phi.
+#include "protocol/TiltProtocol.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace chute {
+
+namespace {
+struct MeanError {
+  double mean = 0, error = 0;
+};
+
+// Mean and the standard error from (up to) ten block averages of a series of configurations.
+MeanError blockAverage(const std::vector<double>& v) {
+  MeanError r;
+  if (v.empty())
+    return r;
+  for (double x : v)
+    r.mean += x / static_cast<double>(v.size());
+  const std::size_t nb = std::min<std::size_t>(10, v.size());
+  if (nb < 2)
+    return r;
+  const std::size_t per = v.size() / nb;
+  double ss = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    double m = 0;
+    for (std::size_t k = b * per; k < (b + 1) * per; ++k)
+      m += v[k] / static_cast<double>(per);
+    ss += (m - r.mean) * (m - r.mean);
+  }
+  r.error = std::sqrt(ss / static_cast<double>(nb * (nb - 1)));
+  return r;
+}
+
+std::string hex(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+double unhex(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+} // namespace
+
+const char* toString(AngleState s) {
+  switch (s) {
+  case AngleState::Flowing:
+    return "flowing";
+  case AngleState::Unsteady:
+    return "unsteady";
+  case AngleState::Stopped:
+    return "stopped";
+  case AngleState::Static:
+    return "static";
+  }
+  return "?";
+}
+
+std::int64_t TiltProtocol::steps(const Simulation& sim, double tau) const {
+  return std::max<std::int64_t>(1, std::llround(tau / sim.params().dt));
+}
+
+void TiltProtocol::nextAngle() {
+  ++angleIndex_;
+  const std::size_t n = p_.flowAngles.size();
+  theta_ = angleIndex_ < n ? p_.flowAngles[angleIndex_]
+                           : p_.flowAngles.back() - p_.belowStep * static_cast<double>(angleIndex_ - n + 1);
+  series_.reset();
+  waited_ = 0;
+  stage_ = theta_ < p_.minAngle - 1e-12 ? Stage::Done : Stage::Wait;
+}
+
+double TiltProtocol::lastFlowing() const {
+  double t = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& r : results_)
+    if (r.state == AngleState::Flowing || r.state == AngleState::Unsteady)
+      t = r.thetaDeg;
+  return t;
+}
+
+double TiltProtocol::firstStopped() const {
+  for (const auto& r : results_)
+    if (r.state == AngleState::Stopped)
+      return r.thetaDeg;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom) {
+  if (resumeFrom.empty()) {
+    angleIndex_ = 0;
+    theta_ = p_.flowAngles.at(0);
+    stage_ = Stage::Wait;
+  } else {
+    deserialize(resumeFrom);
+  }
+  const std::int64_t sampleSteps = steps(sim, p_.sampleEvery);
+  const auto perBlock = std::max<std::int64_t>(1, std::llround(p_.block / p_.sampleEvery));
+
+  while (stage_ != Stage::Done) {
+    sim.setTheta(theta_);
+    const std::string label = fmt::format("{:g} deg", theta_);
+    if (stage_ == Stage::Wait) {
+      sim.setGlobalDamping(0.0);
+      double ke = 0, phi = 0;
+      for (std::int64_t k = 0; k < perBlock; ++k) {
+        host.advance(sim, sampleSteps, "waiting for steady flow at " + label);
+        const Observables o = measure(sim, bulk_);
+        ke += o.keTrans / static_cast<double>(perBlock);
+        phi += o.phiBulk / static_cast<double>(perBlock);
+      }
+      series_.add(ke, phi);
+      waited_ += p_.block;
+      if (ke < p_.stopKE) {
+        stage_ = Stage::Relax;
+        waited_ = 0;
+      } else if (series_.verdict().steady) {
+        stage_ = Stage::Average;
+      } else if (waited_ >= p_.maxWait) {
+        results_.push_back({theta_, AngleState::Unsteady, waited_, ke, 0, phi, 0, 0});
+        host.angleDone(results_.back());
+        nextAngle();
+      }
+      host.maybeCheckpoint(sim, serialize());
+    } else if (stage_ == Stage::Average) {
+      const auto n = std::max<std::int64_t>(1, std::llround(p_.average / p_.sampleEvery));
+      std::vector<double> ke, phi;
+      for (std::int64_t k = 0; k < n; ++k) {
+        host.advance(sim, sampleSteps, "averaging steady flow at " + label);
+        const Observables o = measure(sim, bulk_);
+        ke.push_back(o.keTrans);
+        phi.push_back(o.phiBulk);
+        host.sample(sim, theta_, AngleState::Flowing);
+      }
+      const MeanError k = blockAverage(ke), f = blockAverage(phi);
+      results_.push_back({theta_, AngleState::Flowing, waited_, k.mean, k.error, f.mean, f.error,
+                          static_cast<int>(n)});
+      host.angleDone(results_.back());
+      nextAngle();
+      host.maybeCheckpoint(sim, serialize());
+    } else { // Relax (stopped at theta_) or TiltToZero (the stopped pile at theta = 0)
+      // Paper, footnote 5: extra global damping once KE < 1e-3 m g d, until KE < 1e-8 m g d.
+      sim.setGlobalDamping(p_.stopDamping);
+      const std::int64_t chunk = steps(sim, p_.staticSpacing);
+      // At least one chunk: a pile that was at rest before a change of tilt is not at rest after.
+      double ke = 0;
+      do {
+        host.advance(sim, chunk, "relaxing the stopped pile at " + label);
+        waited_ += p_.staticSpacing;
+        ke = measure(sim, bulk_).keTrans;
+        host.maybeCheckpoint(sim, serialize());
+      } while (ke >= p_.restKE && waited_ < p_.maxRelax);
+      std::vector<double> kes, phis;
+      for (int c = 0; c < p_.staticConfigs; ++c) {
+        if (c > 0)
+          host.advance(sim, chunk, "measuring the static pile at " + label);
+        const Observables o = measure(sim, bulk_);
+        kes.push_back(o.keTrans);
+        phis.push_back(o.phiBulk);
+        host.sample(sim, theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static);
+      }
+      const MeanError k = blockAverage(kes), f = blockAverage(phis);
+      results_.push_back({theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static,
+                          waited_, k.mean, k.error, f.mean, f.error, p_.staticConfigs});
+      host.angleDone(results_.back());
+      if (stage_ == Stage::Relax) {
+        stage_ = Stage::TiltToZero;
+        theta_ = 0.0;
+        waited_ = 0;
+      } else {
+        stage_ = Stage::Done;
+      }
+      host.maybeCheckpoint(sim, serialize());
+    }
+  }
+}
+
+std::string TiltProtocol::serialize() const {
+  std::ostringstream out;
+  out << "stage " << static_cast<int>(stage_) << "\nangle " << angleIndex_ << " " << hex(theta_)
+      << " " << hex(waited_) << "\nseries " << series_.serialize() << "\nresults "
+      << results_.size() << "\n";
+  for (const auto& r : results_)
+    out << hex(r.thetaDeg) << " " << static_cast<int>(r.state) << " " << hex(r.tSteady) << " "
+        << hex(r.ke) << " " << hex(r.keErr) << " " << hex(r.phi) << " " << hex(r.phiErr) << " "
+        << r.configurations << "\n";
+  return out.str();
+}
+
+void TiltProtocol::deserialize(const std::string& text) {
+  std::istringstream in(text);
+  std::string word, a, b;
+  int stage = 0;
+  std::size_t n = 0;
+  auto fail = [] { throw std::runtime_error("corrupt protocol state in checkpoint"); };
+  if (!(in >> word >> stage) || word != "stage" || stage < 0 || stage > 4)
+    fail();
+  if (!(in >> word >> angleIndex_ >> a >> b) || word != "angle")
+    fail();
+  theta_ = unhex(a);
+  waited_ = unhex(b);
+  in >> word;
+  if (word != "series")
+    fail();
+  std::string line;
+  std::getline(in, line);
+  series_.deserialize(line);
+  if (!(in >> word >> n) || word != "results")
+    fail();
+  results_.clear();
+  for (std::size_t k = 0; k < n; ++k) {
+    AngleResult r;
+    std::string t, ts, ke, kee, phi, phie;
+    int st = 0;
+    if (!(in >> t >> st >> ts >> ke >> kee >> phi >> phie >> r.configurations))
+      fail();
+    r.thetaDeg = unhex(t);
+    r.state = static_cast<AngleState>(st);
+    r.tSteady = unhex(ts);
+    r.ke = unhex(ke);
+    r.keErr = unhex(kee);
+    r.phi = unhex(phi);
+    r.phiErr = unhex(phie);
+    results_.push_back(r);
+  }
+  stage_ = static_cast<Stage>(stage);
+}
+
+} // namespace chute

@@ -1,0 +1,84 @@
+// The paper's experiment as a state machine: erase history at 26 degrees, lower the tilt in unit
+// steps waiting for steady flow and averaging at each, find the angle where flow stops, relax
+// that pile with extra damping, then tilt it to zero and relax again.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "protocol/StationarityTest.hpp"
+#include "sim/Observables.hpp"
+#include "sim/Simulation.hpp"
+
+namespace chute {
+
+struct TiltProtocolParams {
+  std::vector<double> flowAngles = {26, 25, 24, 23, 22, 21, 20}; // degrees, descending
+  double belowStep = 1.0;     // degrees: below the last flowing angle, step down by this
+  double minAngle = 10.0;     // degrees: give up looking for arrest below this
+  double block = 10.0;        // tau: one block of the stationarity series
+  double maxWait = 1000.0;    // tau: an angle that is not steady by then is reported unsteady
+  double average = 200.0;     // tau: averaging window in steady flow
+  double sampleEvery = 0.2;   // tau: configurations in the window (paper: 1000 in 200 tau)
+  double stopKE = 1e-3;       // m g d per sphere: below this the flow has stopped
+  double restKE = 1e-8;       // m g d per sphere: a static pile (paper footnote 5)
+  double stopDamping = 2.0;   // sqrt(g/d): global damping added once the flow stopped
+  double maxRelax = 1000.0;   // tau: relaxation limit of a stopped pile
+  int staticConfigs = 5;      // configurations measured in a static pile
+  double staticSpacing = 1.0; // tau between them
+  StationarityParams stationarity;
+};
+
+enum class AngleState { Flowing, Unsteady, Stopped, Static };
+const char* toString(AngleState s);
+
+// The row of the sweep table for one angle.
+struct AngleResult {
+  double thetaDeg = 0;
+  AngleState state = AngleState::Flowing;
+  double tSteady = 0; // tau spent waiting (flowing) or relaxing (stopped, static)
+  double ke = 0, keErr = 0, phi = 0, phiErr = 0;
+  int configurations = 0;
+};
+
+// What the protocol needs from the program that runs it: stepping with output and progress,
+// analysis samples, checkpoints, and the table rows as they complete.
+class ProtocolHost {
+public:
+  virtual ~ProtocolHost() = default;
+  virtual void advance(Simulation& sim, std::int64_t steps, const std::string& stage) = 0;
+  virtual void sample(const Simulation& sim, double thetaDeg, AngleState state) = 0;
+  virtual void angleDone(const AngleResult& r) = 0;
+  // Called at block boundaries; the host decides whether the interval calls for a checkpoint.
+  virtual void maybeCheckpoint(const Simulation& sim, const std::string& protocolState) = 0;
+};
+
+class TiltProtocol {
+public:
+  TiltProtocol(TiltProtocolParams p, BulkRegion bulk) : p_(std::move(p)), bulk_(bulk) {}
+  // Runs to the end, or continues from a state written by an earlier maybeCheckpoint.
+  void run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom = "");
+  const std::vector<AngleResult>& results() const { return results_; }
+  // theta_r bracketed by the last flowing and the first stopped angle; NaN when not found.
+  double lastFlowing() const;
+  double firstStopped() const;
+
+private:
+  enum class Stage { Wait, Average, Relax, TiltToZero, Done };
+  std::string serialize() const;
+  void deserialize(const std::string& text);
+  void nextAngle();
+  std::int64_t steps(const Simulation& sim, double tau) const;
+
+  TiltProtocolParams p_;
+  BulkRegion bulk_;
+  Stage stage_ = Stage::Wait;
+  std::size_t angleIndex_ = 0;
+  double theta_ = 0;
+  double waited_ = 0; // tau in the current stage
+  StationarityTest series_;
+  std::vector<AngleResult> results_;
+};
+
+} // namespace chute

@@ -1,0 +1,133 @@
+// The tilt-down protocol: its stationarity test on synthetic series, every stage on a small pile,
+// and an interrupted protocol that resumes from a checkpoint into the same state, bit for bit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+
+#include "TestSystems.hpp"
+#include "protocol/TiltProtocol.hpp"
+
+using namespace chute;
+
+TEST(Stationarity, FlatNoisySeriesIsSteadyAndARampIsNot) {
+  Random rng(5);
+  StationarityTest flat, ramp;
+  for (int k = 0; k < 8; ++k) {
+    flat.add(1.0 + 0.01 * rng.uniform(-1, 1), 0.58 + 0.0005 * rng.uniform(-1, 1));
+    ramp.add(1.0 + 0.05 * k, 0.58);
+  }
+  EXPECT_TRUE(flat.verdict().steady);
+  EXPECT_FALSE(ramp.verdict().steady);
+  // The ramp rises 0.05 a block: over the 4 block steps of the last 5 blocks (mean 1.25) that is
+  // 0.2 / 1.25 of the mean.
+  EXPECT_NEAR(ramp.verdict().keTrend, 0.2 / 1.25, 1e-12);
+  StationarityTest compacting;
+  for (int k = 0; k < 8; ++k)
+    compacting.add(1.0, 0.55 + 0.002 * k);
+  EXPECT_FALSE(compacting.verdict().steady) << "phi still rising by 0.008 over the fit";
+  StationarityTest few;
+  few.add(1.0, 0.5);
+  EXPECT_FALSE(few.verdict().steady) << "too few blocks to judge";
+}
+
+namespace {
+// Records what the protocol asks for; can simulate a kill at the k-th checkpoint request.
+class RecordingHost : public ProtocolHost {
+public:
+  std::vector<std::string> stages;
+  std::vector<AngleResult> rows;
+  int samples = 0;
+  int checkpointCalls = 0;
+  int killAt = -1;
+  std::optional<SimulationState> savedState;
+  std::string savedProtocol;
+
+  struct Killed {};
+
+  void advance(Simulation& sim, std::int64_t steps, const std::string& stage) override {
+    if (stages.empty() || stages.back() != stage)
+      stages.push_back(stage);
+    sim.run(steps);
+  }
+  void sample(const Simulation&, double, AngleState) override { ++samples; }
+  void angleDone(const AngleResult& r) override { rows.push_back(r); }
+  void maybeCheckpoint(const Simulation& sim, const std::string& protocol) override {
+    if (++checkpointCalls == killAt) {
+      savedState = sim.exportState();
+      savedProtocol = protocol;
+      throw Killed{};
+    }
+  }
+};
+
+TiltProtocolParams quickParams() {
+  TiltProtocolParams p;
+  p.flowAngles = {24};
+  p.belowStep = 16; // then 8 degrees, where the pile must stop: tan 8 deg is far below mu
+  p.minAngle = 5;
+  p.block = 0.5;
+  p.maxWait = 8;
+  p.average = 0.6;
+  p.sampleEvery = 0.2;
+  p.maxRelax = 15;
+  p.restKE = 1e-6;
+  p.staticConfigs = 2;
+  p.staticSpacing = 0.5;
+  return p;
+}
+} // namespace
+
+TEST(TiltProtocol, RunsEveryStageAndBracketsTheAngleOfRepose) {
+  Simulation sim(test::densePile().params(), test::densePile().particles());
+  RecordingHost host;
+  TiltProtocol protocol(quickParams(), BulkRegion{1.0, 1.0});
+  protocol.run(sim, host);
+  for (const auto& r : host.rows)
+    std::printf("[ protocol ] %g deg %s after %g tau: KE %.3g phi %.3f\n", r.thetaDeg,
+                toString(r.state), r.tSteady, r.ke, r.phi);
+  ASSERT_EQ(host.rows.size(), 3u);
+  EXPECT_EQ(host.rows[0].thetaDeg, 24.0);
+  EXPECT_TRUE(host.rows[0].state == AngleState::Flowing || host.rows[0].state == AngleState::Unsteady);
+  EXPECT_GT(host.rows[0].ke, 1e-3) << "the pile flows at 24 degrees";
+  EXPECT_EQ(host.rows[1].thetaDeg, 8.0);
+  EXPECT_EQ(host.rows[1].state, AngleState::Stopped);
+  EXPECT_LT(host.rows[1].ke, 1e-6);
+  EXPECT_EQ(host.rows[2].thetaDeg, 0.0);
+  EXPECT_EQ(host.rows[2].state, AngleState::Static);
+  EXPECT_LT(host.rows[2].ke, 1e-6);
+  EXPECT_EQ(protocol.lastFlowing(), 24.0);
+  EXPECT_EQ(protocol.firstStopped(), 8.0);
+  EXPECT_GT(host.samples, 2);
+  EXPECT_EQ(sim.params().thetaDeg, 0.0);
+}
+
+TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
+  Simulation whole(test::densePile().params(), test::densePile().particles());
+  RecordingHost plain;
+  TiltProtocol(quickParams(), BulkRegion{1.0, 1.0}).run(whole, plain);
+  ASSERT_GT(plain.checkpointCalls, 4);
+
+  // Killed while waiting for steady flow, and while relaxing the stopped pile.
+  for (int killAt : {3, plain.checkpointCalls - 3}) {
+    Simulation first(test::densePile().params(), test::densePile().particles());
+    RecordingHost killer;
+    killer.killAt = killAt;
+    EXPECT_THROW(TiltProtocol(quickParams(), BulkRegion{1.0, 1.0}).run(first, killer),
+                 RecordingHost::Killed);
+    ASSERT_TRUE(killer.savedState.has_value());
+    Simulation resumed(test::densePile().params(), *killer.savedState);
+    RecordingHost rest;
+    TiltProtocol protocol(quickParams(), BulkRegion{1.0, 1.0});
+    protocol.run(resumed, rest, killer.savedProtocol);
+    ASSERT_EQ(protocol.results().size(), plain.rows.size()) << "kill at " << killAt;
+    EXPECT_EQ(resumed.stepCount(), whole.stepCount());
+    const auto& a = whole.particles();
+    const auto& b = resumed.particles();
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      ASSERT_EQ(a.x[k], b.x[k]) << "kill at " << killAt;
+      ASSERT_EQ(a.vz[k], b.vz[k]);
+    }
+    EXPECT_EQ(protocol.results().back().ke, plain.rows.back().ke);
+  }
+}
