@@ -1,11 +1,16 @@
 // Pair-force and gather kernels: plain loops over contiguous pair and particle arrays.
 #include "kernels/PairForces.hpp"
 
+#include <algorithm>
+
+#include <omp.h>
+
 namespace chute {
 
 void PairForceArrays::resize(std::size_t pairs) {
   for (auto* c : {&fx, &fy, &fz, &tx, &ty, &tz})
     c->resize(pairs);
+  active.resize(pairs);
 }
 
 namespace {
@@ -23,32 +28,73 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, const PeriodicB
   double *ofx = out.fx.data(), *ofy = out.fy.data(), *ofz = out.fz.data();
   double *otx = out.tx.data(), *oty = out.ty.data(), *otz = out.tz.data();
 
-  // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per pair.
-#pragma omp parallel for simd schedule(static)
-  for (std::ptrdiff_t k = 0; k < pairs; ++k) {
-    const std::uint32_t a = pi[k], b = pj[k];
-    ContactInput in;
-    in.dx = box.wrapDx(x[a] - x[b]);
-    in.dy = box.wrapDy(y[a] - y[b]);
-    in.dz = z[a] - z[b];
-    in.vx = vx[a] - vx[b];
-    in.vy = vy[a] - vy[b];
-    in.vz = vz[a] - vz[b];
-    in.wix = wx[a];
-    in.wiy = wy[a];
-    in.wiz = wz[a];
-    in.wjx = wx[b];
-    in.wjy = wy[b];
-    in.wjz = wz[b];
-    in.meff = 1.0 / (im[a] + im[b]);
-    ContactOutput o;
-    evaluateContact(law, in, sx[k], sy[k], sz[k], touch[k], plast[k], o);
-    ofx[k] = o.fx;
-    ofy[k] = o.fy;
-    ofz[k] = o.fz;
-    otx[k] = o.tx;
-    oty[k] = o.ty;
-    otz[k] = o.tz;
+  std::uint32_t* active = out.active.data();
+  const bool advance = law.advance > 0.0;
+  std::vector<std::uint32_t> offset;
+
+  // Only about half the list pairs touch: a cheap vectorised pass settles the others and lists
+  // the touching ones (in pair order, so the result is the same for any thread count), and the
+  // full law runs on those alone.
+#pragma omp parallel
+  {
+    const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+#pragma omp single
+    offset.assign(static_cast<std::size_t>(nt) + 1, 0);
+    const std::ptrdiff_t lo = pairs * tid / nt, hi = pairs * (tid + 1) / nt;
+    std::uint32_t count = 0;
+    for (std::ptrdiff_t k = lo; k < hi; ++k) {
+      const std::uint32_t a = pi[k], b = pj[k];
+      const double dx = box.wrapDx(x[a] - x[b]), dy = box.wrapDy(y[a] - y[b]), dz = z[a] - z[b];
+      const bool touching = dx * dx + dy * dy + dz * dz < kDiameter * kDiameter;
+      active[lo + count] = static_cast<std::uint32_t>(k);
+      count += touching ? 1u : 0u;
+      if (!touching) {
+        ofx[k] = ofy[k] = ofz[k] = otx[k] = oty[k] = otz[k] = 0.0;
+        if (advance)
+          sx[k] = sy[k] = sz[k] = touch[k] = plast[k] = 0.0;
+      }
+    }
+    offset[static_cast<std::size_t>(tid) + 1] = count;
+#pragma omp barrier
+#pragma omp single
+    for (int t = 0; t < nt; ++t)
+      offset[static_cast<std::size_t>(t) + 1] += offset[static_cast<std::size_t>(t)];
+    // Move this block's touching pairs down to its place in the compact list; blocks are in
+    // order, and a block's target range never overlaps a later block's source range.
+    std::vector<std::uint32_t> mine(active + lo, active + lo + count);
+#pragma omp barrier
+    std::copy(mine.begin(), mine.end(), active + offset[static_cast<std::size_t>(tid)]);
+#pragma omp barrier
+    const std::ptrdiff_t touchingPairs = offset[static_cast<std::size_t>(nt)];
+
+    // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
+#pragma omp for simd schedule(static)
+    for (std::ptrdiff_t m = 0; m < touchingPairs; ++m) {
+      const std::uint32_t k = active[m];
+      const std::uint32_t a = pi[k], b = pj[k];
+      ContactInput in;
+      in.dx = box.wrapDx(x[a] - x[b]);
+      in.dy = box.wrapDy(y[a] - y[b]);
+      in.dz = z[a] - z[b];
+      in.vx = vx[a] - vx[b];
+      in.vy = vy[a] - vy[b];
+      in.vz = vz[a] - vz[b];
+      in.wix = wx[a];
+      in.wiy = wy[a];
+      in.wiz = wz[a];
+      in.wjx = wx[b];
+      in.wjy = wy[b];
+      in.wjz = wz[b];
+      in.meff = 1.0 / (im[a] + im[b]);
+      ContactOutput o;
+      evaluateContact(law, in, sx[k], sy[k], sz[k], touch[k], plast[k], o);
+      ofx[k] = o.fx;
+      ofy[k] = o.fy;
+      ofz[k] = o.fz;
+      otx[k] = o.tx;
+      oty[k] = o.ty;
+      otz[k] = o.tz;
+    }
   }
 }
 } // namespace

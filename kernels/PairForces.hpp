@@ -14,6 +14,7 @@ namespace chute {
 // Force on i[k] and torque on each member of pair k, one entry per Verlet pair.
 struct PairForceArrays {
   std::vector<double> fx, fy, fz, tx, ty, tz;
+  std::vector<std::uint32_t> active; // scratch: the touching pairs of the last evaluation
   void resize(std::size_t pairs);
 };
 
