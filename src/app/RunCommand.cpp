@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
+#include "analysis/InRunAnalysis.hpp"
 #include "app/ProgressBar.hpp"
 #include "config/RunConfig.hpp"
 #include "io/AtomicFile.hpp"
@@ -70,6 +71,9 @@ int runCommand(Settings& settings, const RunOptions& opt) {
   Simulation sim(cfg.sim, std::move(initial));
   ThermoWriter thermo((out / "thermo.csv").string());
   DumpWriter dump((out / "dump.lammpstrj").string());
+  // Analysis samples (src/analysis): const reads of sim between steps, never inside one.
+  InRunAnalysis analysis(opt.outDir, cfg.analyzeEvery, cfg.analyzeFrom, cfg.sim.dt,
+                         analysisParamsFor(cfg));
 
   const auto steps = static_cast<std::int64_t>(std::llround(cfg.time / cfg.sim.dt));
   const auto thermoSteps =
@@ -103,6 +107,8 @@ int runCommand(Settings& settings, const RunOptions& opt) {
     }
     if (dumpSteps > 0 && s % dumpSteps == 0 && s != steps)
       dump.write(s, sim.particles(), sim.params().box);
+    if (analysis.due(s)) // the last step's particle frame is the final dump below
+      analysis.sample(sim, dump, (dumpSteps > 0 && s % dumpSteps == 0) || s == steps);
   }
   dump.write(sim.stepCount(), sim.particles(), sim.params().box);
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
@@ -147,6 +153,8 @@ int runCommand(Settings& settings, const RunOptions& opt) {
       stepsPerSec * static_cast<double>(sim.particles().size()), obs.keTrans, obs.keRot,
       obs.phiBulk, obs.meanVx, obs.surface - obs.bedTop, obs.contacts, sim.rebuildCount(),
       opt.outDir);
+  const std::string analysisText = analysis.finish();
+  std::cout << analysisText;
 
   if (opt.plots) {
     const std::string script = std::string(CHUTE_SOURCE_DIR) + "/tools/plot_run.py";
@@ -158,6 +166,8 @@ int runCommand(Settings& settings, const RunOptions& opt) {
       else
         std::cerr << "note: plotting skipped (needs /usr/bin/python3 with matplotlib)\n";
     }
+    if (!analysisText.empty() && drawAnalysisPlots(opt.outDir))
+      std::cout << fmt::format("plots: {}/analysis_*.png\n", opt.outDir);
   }
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "app/AnalyzeCommand.hpp"
 #include "app/RunCommand.hpp"
 #include "config/Settings.hpp"
 
@@ -39,9 +40,28 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", quiet, "no progress bar");
   run->add_flag("--no-plots", noPlots, "do not draw PNGs");
 
-  std::string runDir;
-  auto* analyze = app.add_subcommand("analyze", "analyse a finished run folder");
-  analyze->add_option("run_dir", runDir, "run folder written by chute run")->required();
+  chute::AnalyzeOptions an;
+  auto* analyze = app.add_subcommand(
+      "analyze", "analyse the snapshots of a run folder (dump.contacts + dump.lammpstrj) into "
+                 "CSVs and analysis.json");
+  analyze->add_option("run_dir", an.runDir, "run folder written by chute run")->required();
+  analyze->add_option("--from", an.from, "leave out configurations before this time (tau)");
+  analyze->add_option("--to", an.to, "leave out configurations after this time (tau)");
+  analyze->add_option("--bulk-bottom", an.bulkBottom,
+                      "bulk starts this far above the bed top (d; default: the run's bulk_bottom)");
+  analyze->add_option("--bulk-top", an.bulkTop,
+                      "bulk ends this far below the free surface (d; default: the run's bulk_top)");
+  analyze->add_option("--force-slab", an.forceSlab,
+                      "slab thickness for <F_n>(z) in P(f) (d, default 1)");
+  analyze->add_option("--profile-bin", an.profileBin,
+                      "height bin of the profiles (d, default 0.5)");
+  analyze->add_option("--plastic-tolerance", an.plasticTolerance,
+                      "a contact is plastic when zeta >= 1 - this (default 1e-6)");
+  analyze->add_option("--gr-bin", an.grBin, "g(r) bin width (d, default 0.01)");
+  analyze->add_option("--gr-max", an.grMax, "g(r) range (d, default 4, at most half the box)");
+  analyze->add_option("--blocks", an.blocks, "time blocks for the errors (default 10)");
+  analyze->add_flag("--quiet", an.quiet, "no summary on stdout");
+  analyze->add_flag("--no-plots", noPlots, "do not draw PNGs");
 
   try {
     app.parse(argc, argv);
@@ -51,8 +71,8 @@ int main(int argc, char** argv) {
 
   try {
     if (*analyze) {
-      std::cerr << "chute analyze: not available yet in this version\n";
-      return 2;
+      an.plots = !noPlots;
+      return chute::analyzeCommand(an);
     }
     chute::Settings settings;
     if (!config.empty())

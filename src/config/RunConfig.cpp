@@ -36,6 +36,8 @@ RunConfig RunConfig::from(Settings& s) {
   c.dumpEvery = s.real("dump_every");
   c.seed = static_cast<std::uint64_t>(s.integer("seed"));
   c.init = s.text("init");
+  c.analyzeEvery = s.real("analyze_every");
+  c.analyzeFrom = s.real("analyze_from");
 
   const double cell = kDiameter + c.sim.skin;
   for (auto [key, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})

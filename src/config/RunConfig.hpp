@@ -21,6 +21,8 @@ struct RunConfig {
   double dumpEvery = 5;    // tau
   std::uint64_t seed = 1;
   std::string init;        // LAMMPS data file, or empty to build bed and pile
+  double analyzeEvery = 1; // tau between analysis samples, 0 = off
+  double analyzeFrom = 0;  // tau of the first analysis sample
 
   // Validates combinations of settings (each one is range-checked by Settings already) and
   // resolves derived defaults (k_t = 2/7 k_n), which it writes back into settings.

@@ -43,6 +43,10 @@ std::vector<SettingSpec> makeSpecs() {
        kInf},
       {"bulk_top", K::Real, "4", "d", "bulk region ends this far below the free surface", 0,
        kInf},
+      // Analysis pass (src/analysis): sampling during the run.
+      {"analyze_every", K::Real, "1", "tau",
+       "interval of analysis samples (contact + particle dump frames, CSVs; 0 = off)", 0, kInf},
+      {"analyze_from", K::Real, "0", "tau", "time of the first analysis sample", 0, kInf},
   };
 }
 
