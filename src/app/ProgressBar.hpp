@@ -10,16 +10,26 @@ namespace chute {
 
 class ProgressBar {
 public:
+  // total = 0: the length is not known in advance (a sweep); the bar shows elapsed time only.
   ProgressBar(std::int64_t total, bool enabled) : total_(total), enabled_(enabled) {}
+  std::int64_t total() const { return total_; }
 
   void update(std::int64_t done, const std::string& note) {
     if (!enabled_)
       return;
     const auto now = Clock::now();
-    if (done < total_ && now - last_ < std::chrono::milliseconds(250))
+    const bool final = total_ > 0 ? done >= total_ : note == "done";
+    if (!final && now - last_ < std::chrono::milliseconds(250))
       return;
     last_ = now;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
+    if (total_ <= 0) {
+      std::fprintf(stderr, "\r%s  elapsed %s ", note.c_str(), clock(elapsed).c_str());
+      if (final)
+        std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+      return;
+    }
     const double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
     const double eta = frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0;
     constexpr int width = 30;
@@ -28,7 +38,7 @@ public:
     bar.resize(width, '.');
     std::fprintf(stderr, "\r[%s] %5.1f%%  %s  elapsed %s  eta %s ", bar.c_str(), 100.0 * frac,
                  note.c_str(), clock(elapsed).c_str(), clock(eta).c_str());
-    if (done >= total_)
+    if (final)
       std::fprintf(stderr, "\n");
     std::fflush(stderr);
   }

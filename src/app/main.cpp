@@ -1,4 +1,4 @@
-// The chute command line: run, analyze, help; the default run when called without arguments.
+// The chute command line: run, sweep, resume, analyze, help; the default run without arguments.
 #include <ctime>
 #include <exception>
 #include <iostream>
@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "app/AnalyzeCommand.hpp"
-#include "app/RunCommand.hpp"
+#include "app/RunSession.hpp"
 #include "config/Settings.hpp"
 
 namespace {
@@ -39,6 +39,27 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "run folder (must not exist or be empty)");
   run->add_flag("--quiet", quiet, "no progress bar");
   run->add_flag("--no-plots", noPlots, "do not draw PNGs");
+
+  std::string sweepConfig;
+  bool quick = false;
+  auto* sweep = app.add_subcommand(
+      "sweep", "the paper's experiment: tilt down from 26 deg, steady flow and averages at each "
+               "angle, arrest, static piles at the stopped angle and at 0 deg");
+  sweep->add_option("config", sweepConfig, "TOML config file with settings")
+      ->check(CLI::ExistingFile);
+  sweep->add_option("--set", sets, "override a setting: KEY=VALUE (repeatable)");
+  sweep->add_option("--out", out, "run folder (must not exist or be empty)");
+  sweep->add_flag("--quick", quick,
+                  "the test scale: N = 2000 on 10 x 10 d, angles 24, 22, then 10; short windows "
+                  "(--set still overrides)");
+  sweep->add_flag("--quiet", quiet, "no progress line");
+  sweep->add_flag("--no-plots", noPlots, "do not draw PNGs");
+
+  std::string resumeDir;
+  auto* resume = app.add_subcommand("resume", "continue a killed run or sweep from its checkpoint");
+  resume->add_option("run_dir", resumeDir, "run folder with checkpoint.chk")->required();
+  resume->add_flag("--quiet", quiet, "no progress line");
+  resume->add_flag("--no-plots", noPlots, "do not draw PNGs");
 
   chute::AnalyzeOptions an;
   auto* analyze = app.add_subcommand(
@@ -74,16 +95,26 @@ int main(int argc, char** argv) {
       an.plots = !noPlots;
       return chute::analyzeCommand(an);
     }
-    chute::Settings settings;
-    if (!config.empty())
-      settings.loadToml(config);
-    for (const auto& kv : sets)
-      settings.setAssignment(kv);
     chute::RunOptions opt;
     opt.outDir = out.empty() ? defaultRunFolder() : out;
     opt.quiet = quiet;
     opt.plots = !noPlots;
-    return chute::runCommand(settings, opt);
+    if (*resume)
+      return chute::resumeCommand(resumeDir, opt);
+    chute::Settings settings;
+    if (*sweep && quick)
+      for (const char* kv : {"n=2000", "lx=10", "ly=10", "sweep_angles=24,22",
+                             "sweep_below_step=12", "sweep_min_angle=10", "steady_block=1",
+                             "steady_blocks=3", "steady_ke_drift=0.15", "steady_max_wait=15",
+                             "average_time=2", "max_relax=30", "rest_ke=1e-6", "static_configs=2",
+                             "static_spacing=0.5", "checkpoint_every=2", "dump_every=0"})
+        settings.setAssignment(kv);
+    const std::string& file = *sweep ? sweepConfig : config;
+    if (!file.empty())
+      settings.loadToml(file);
+    for (const auto& kv : sets)
+      settings.setAssignment(kv);
+    return *sweep ? chute::sweepCommand(settings, opt) : chute::runCommand(settings, opt);
   } catch (const std::exception& e) {
     std::cerr << "chute: error: " << e.what() << "\n";
     return 1;

@@ -1,7 +1,9 @@
 // Settings -> typed run configuration.
 #include "config/RunConfig.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -38,6 +40,43 @@ RunConfig RunConfig::from(Settings& s) {
   c.init = s.text("init");
   c.analyzeEvery = s.real("analyze_every");
   c.analyzeFrom = s.real("analyze_from");
+  c.checkpointEvery = s.real("checkpoint_every");
+
+  TiltProtocolParams& pr = c.protocol;
+  pr.flowAngles.clear();
+  {
+    const std::string list = s.text("sweep_angles");
+    std::size_t at = 0;
+    while (at <= list.size()) {
+      const std::size_t comma = std::min(list.find(',', at), list.size());
+      const std::string item = list.substr(at, comma - at);
+      char* end = nullptr;
+      const double v = std::strtod(item.c_str(), &end);
+      if (item.empty() || end == item.c_str() || *end != '\0' || !(v >= 0 && v < 90) ||
+          (!pr.flowAngles.empty() && v >= pr.flowAngles.back()))
+        throw std::invalid_argument(fmt::format(
+            "setting 'sweep_angles' = '{}': expected descending angles in [0, 90) degrees, "
+            "separated by commas",
+            list));
+      pr.flowAngles.push_back(v);
+      at = comma + 1;
+    }
+  }
+  pr.belowStep = s.real("sweep_below_step");
+  pr.minAngle = s.real("sweep_min_angle");
+  pr.block = s.real("steady_block");
+  pr.stationarity.blocks = static_cast<std::size_t>(s.integer("steady_blocks"));
+  pr.stationarity.keDrift = s.real("steady_ke_drift");
+  pr.stationarity.phiDrift = s.real("steady_phi_drift");
+  pr.maxWait = s.real("steady_max_wait");
+  pr.average = s.real("average_time");
+  pr.sampleEvery = s.real("sample_every");
+  pr.stopKE = s.real("stop_ke");
+  pr.restKE = s.real("rest_ke");
+  pr.stopDamping = s.real("stop_damping");
+  pr.maxRelax = s.real("max_relax");
+  pr.staticConfigs = static_cast<int>(s.integer("static_configs"));
+  pr.staticSpacing = s.real("static_spacing");
 
   const double cell = kDiameter + c.sim.skin;
   for (auto [key, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})

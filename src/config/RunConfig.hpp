@@ -7,6 +7,7 @@
 #include "setup/PileBuilder.hpp"
 #include "setup/RoughBed.hpp"
 #include "sim/Observables.hpp"
+#include "protocol/TiltProtocol.hpp"
 #include "sim/SimulationParams.hpp"
 
 namespace chute {
@@ -23,6 +24,8 @@ struct RunConfig {
   std::string init;        // LAMMPS data file, or empty to build bed and pile
   double analyzeEvery = 1; // tau between analysis samples, 0 = off
   double analyzeFrom = 0;  // tau of the first analysis sample
+  double checkpointEvery = 10; // tau between exact checkpoints, 0 = off
+  TiltProtocolParams protocol; // the sweep's angles, windows, criteria and thresholds
 
   // Validates combinations of settings (each one is range-checked by Settings already) and
   // resolves derived defaults (k_t = 2/7 k_n), which it writes back into settings.

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -44,6 +45,36 @@ std::vector<SettingSpec> makeSpecs() {
       {"bulk_top", K::Real, "4", "d", "bulk region ends this far below the free surface", 0,
        kInf},
       // Analysis pass (src/analysis): sampling during the run.
+      {"checkpoint_every", K::Real, "10", "tau", "interval of exact checkpoints (0 = off)", 0,
+       kInf},
+      {"sweep_angles", K::Text, "26,25,24,23,22,21,20", "degrees",
+       "sweep: descending flowing angles (the first erases the construction history)"},
+      {"sweep_below_step", K::Real, "1", "degrees", "sweep: step below the last listed angle",
+       0, 90, true},
+      {"sweep_min_angle", K::Real, "10", "degrees", "sweep: lowest angle tried for arrest", 0, 90},
+      {"steady_block", K::Real, "10", "tau", "sweep: block of the stationarity series", 0, kInf,
+       true},
+      {"steady_blocks", K::Integer, "5", "", "sweep: blocks the trend is fitted over", 2, 1000},
+      {"steady_ke_drift", K::Real, "0.05", "", "sweep: allowed relative KE trend over the fit", 0,
+       kInf, true},
+      {"steady_phi_drift", K::Real, "0.003", "", "sweep: allowed phi trend over the fit", 0, 1,
+       true},
+      {"steady_max_wait", K::Real, "1000", "tau", "sweep: an angle not steady by then is unsteady",
+       0, kInf, true},
+      {"average_time", K::Real, "200", "tau", "sweep: averaging window of a steady flow", 0, kInf,
+       true},
+      {"sample_every", K::Real, "0.2", "tau", "sweep: configurations in the window", 0, kInf,
+       true},
+      {"stop_ke", K::Real, "1e-3", "m g d", "sweep: KE per sphere below which flow has stopped", 0,
+       kInf, true},
+      {"rest_ke", K::Real, "1e-8", "m g d", "sweep: KE per sphere of a static pile", 0, kInf, true},
+      {"stop_damping", K::Real, "2", "sqrt(g/d)", "sweep: global damping once flow stopped", 0,
+       kInf},
+      {"max_relax", K::Real, "1000", "tau", "sweep: relaxation limit of a stopped pile", 0, kInf,
+       true},
+      {"static_configs", K::Integer, "5", "", "sweep: configurations of a static pile", 1, 1e6},
+      {"static_spacing", K::Real, "1", "tau", "sweep: time between static configurations", 0,
+       kInf, true},
       {"analyze_every", K::Real, "1", "tau",
        "interval of analysis samples (contact + particle dump frames, CSVs; 0 = off)", 0, kInf},
       {"analyze_from", K::Real, "0", "tau", "time of the first analysis sample", 0, kInf},
@@ -72,6 +103,8 @@ std::string SettingSpec::range() const {
   }
   case Kind::Path:
     return "a readable file";
+  case Kind::Text:
+    return "see meaning";
   default: {
     const char* open = loOpen ? "(" : "[";
     std::string hiText = std::isinf(hi) ? "inf)" : formatNumber(hi) + "]";
@@ -126,7 +159,9 @@ void Settings::set(const std::string& key, const std::string& value, const std::
     break;
   }
   case K::Path:
-    break; // opened (and checked) by whoever uses it, so the error names the file
+  case K::Text:
+    break; // Path: opened (and checked) by its user, so the error names the file; Text: parsed
+           // and checked by RunConfig
   }
   values_[key] = value;
   explicit_[key] = true;
@@ -140,9 +175,18 @@ void Settings::setAssignment(const std::string& kv) {
 }
 
 void Settings::loadToml(const std::string& path) {
+  std::ifstream in(path);
+  if (!in)
+    throw std::invalid_argument(fmt::format("config {}: cannot open", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  loadTomlText(text.str(), path);
+}
+
+void Settings::loadTomlText(const std::string& text, const std::string& path) {
   toml::table table;
   try {
-    table = toml::parse_file(path);
+    table = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& where = e.source().begin;
     throw std::invalid_argument(fmt::format("config {}:{}:{}: {}", path, where.line, where.column,
@@ -187,7 +231,7 @@ std::string Settings::toToml() const {
       out << "# " << s.key << " = (unset)  # " << s.help << "\n";
       continue;
     }
-    if (s.kind == K::Choice || s.kind == K::Path)
+    if (s.kind == K::Choice || s.kind == K::Path || s.kind == K::Text)
       out << s.key << " = \"" << v << "\"";
     else
       out << s.key << " = " << v;

@@ -8,7 +8,7 @@
 namespace chute {
 
 struct SettingSpec {
-  enum class Kind { Real, Integer, Choice, Path };
+  enum class Kind { Real, Integer, Choice, Path, Text };
   std::string key;
   Kind kind;
   std::string defaultValue; // text; empty for Path means "none"
@@ -31,6 +31,8 @@ public:
   void set(const std::string& key, const std::string& value, const std::string& origin = "");
   void setAssignment(const std::string& keyEqualsValue); // "key=value" from --set
   void loadToml(const std::string& path);
+  // The same for TOML text (a checkpoint's copy of config.toml); origin names it in errors.
+  void loadTomlText(const std::string& text, const std::string& origin);
   bool isSet(const std::string& key) const { return explicit_.count(key) > 0; }
 
   double real(const std::string& key) const;

@@ -93,6 +93,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
   w.text(c.protocolState);
   w.pod(c.thermoBytes);
   w.pod(c.dumpBytes);
+  w.pod(c.contactBytes);
   const SimulationState& s = c.state;
   w.pod(s.step);
   w.pod(s.rebuilds);
@@ -147,6 +148,7 @@ Checkpoint readCheckpoint(const std::string& path) {
   c.protocolState = r.text();
   c.thermoBytes = r.pod<std::uint64_t>();
   c.dumpBytes = r.pod<std::uint64_t>();
+  c.contactBytes = r.pod<std::uint64_t>();
   SimulationState& s = c.state;
   s.step = r.pod<std::int64_t>();
   s.rebuilds = r.pod<std::int64_t>();

@@ -14,6 +14,7 @@ struct Checkpoint {
   std::string protocolState;   // opaque text owned by the protocol driver (may be empty)
   std::uint64_t thermoBytes = 0; // length of thermo.csv when the checkpoint was taken
   std::uint64_t dumpBytes = 0;   // length of dump.lammpstrj when the checkpoint was taken
+  std::uint64_t contactBytes = 0; // length of dump.contacts when the checkpoint was taken
   SimulationState state;
 };
 

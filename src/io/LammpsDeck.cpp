@@ -33,8 +33,10 @@ std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
   add("fix integrate mobile nve/sphere");
   add("fix freezebed bed freeze");
   add(fmt::format("fix grav mobile gravity {:.17g} chute {:.17g}", p.gravity, p.thetaDeg));
-  if (p.globalDamping > 0)
+  if (p.globalDamping > 0) {
+    add("# chute also damps spins at the same rate; LAMMPS's fix viscous damps translation only.");
     add(fmt::format("fix damp mobile viscous {:.17g}", p.globalDamping));
+  }
   add("compute rke mobile erotate/sphere");
   add("thermo_style custom step atoms ke c_rke");
   add(fmt::format("thermo {}", o.thermoEvery));

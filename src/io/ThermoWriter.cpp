@@ -11,10 +11,12 @@ const char* ThermoWriter::header() {
   return "step,t,theta,ke_trans,ke_rot,phi_bulk,vx_mean,surface,contacts,rebuilds,steps_per_s";
 }
 
-ThermoWriter::ThermoWriter(const std::string& path) : path_(path), out_(path, std::ios::trunc) {
+ThermoWriter::ThermoWriter(const std::string& path, bool append)
+    : path_(path), out_(path, append ? std::ios::app : std::ios::trunc) {
   if (!out_)
     throw std::runtime_error("cannot open thermo file " + path);
-  out_ << header() << "\n";
+  if (!append)
+    out_ << header() << "\n";
 }
 
 void ThermoWriter::write(const ThermoRow& r) {

@@ -19,7 +19,8 @@ struct ThermoRow {
 
 class ThermoWriter {
 public:
-  explicit ThermoWriter(const std::string& path);
+  // append: continue an existing file (a resumed run) instead of starting one with a header.
+  explicit ThermoWriter(const std::string& path, bool append = false);
   void write(const ThermoRow& row);
   static const char* header();
 

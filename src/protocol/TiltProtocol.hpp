@@ -60,6 +60,8 @@ public:
   // Runs to the end, or continues from a state written by an earlier maybeCheckpoint.
   void run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom = "");
   const std::vector<AngleResult>& results() const { return results_; }
+  // Loads a state written by maybeCheckpoint (run() with resumeFrom does the same).
+  void restore(const std::string& state) { deserialize(state); }
   // theta_r bracketed by the last flowing and the first stopped angle; NaN when not found.
   double lastFlowing() const;
   double firstStopped() const;

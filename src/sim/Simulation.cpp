@@ -112,6 +112,12 @@ void Simulation::computeForces(const ContactLaw& law) {
     s.fx[k] += m * (gx - damp * s.vx[k]);
     s.fy[k] += m * (-damp * s.vy[k]);
     s.fz[k] += m * (gz - damp * s.vz[k]);
+    // The same drag rate on the spins, or a sphere can keep rolling down a groove of a pile
+    // that should come to rest (paper footnote 5 relaxes to KE < 1e-8 m g d).
+    const double rot = s.invMass[k] > 0.0 ? damp * kInertia : 0.0;
+    s.tx[k] -= rot * s.wx[k];
+    s.ty[k] -= rot * s.wy[k];
+    s.tz[k] -= rot * s.wz[k];
   }
 }
 

@@ -1,0 +1,116 @@
+// `chute resume`: a run killed with SIGKILL at an arbitrary moment and resumed from its last
+// checkpoint ends in the same state, bit for bit, with the same time series, as an uninterrupted
+// run; a half-written checkpoint left by a kill during a write does not get in the way.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include <signal.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::path(::testing::TempDir()) / ("chute_resume_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// thermo.csv without its last column (steps per wall-clock second, which no rerun repeats).
+std::string thermoWithoutRate(const fs::path& p) {
+  std::istringstream in(slurp(p));
+  std::string line, out;
+  while (std::getline(in, line))
+    out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+const std::string kArgs = "--quiet --no-plots --set n=400 --set lx=5 --set ly=5 --set time=3 "
+                          "--set checkpoint_every=0.2 --set dump_every=0.5 --set analyze_every=0";
+
+int run(const std::string& args) {
+  const std::string cmd = std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args +
+                          " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+} // namespace
+
+TEST(Resume, AKilledRunResumesIntoTheSameStateBitForBit) {
+  const fs::path whole = scratch("whole");
+  ASSERT_EQ(run("run " + kArgs + " --out " + whole.string()), 0);
+  EXPECT_FALSE(fs::exists(whole / "checkpoint.chk")) << "a finished run leaves no checkpoint";
+
+  std::mt19937 rng(std::random_device{}());
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const fs::path cut = scratch("cut" + std::to_string(attempt));
+    const fs::path pidFile = scratch("pid");
+    const std::string cmd = std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " run " + kArgs +
+                            " --out " + cut.string() + " > /dev/null 2>&1 & echo $! > " +
+                            pidFile.string();
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    // Kill at a random moment after the first checkpoint exists.
+    for (int k = 0; k < 600 && !fs::exists(cut / "checkpoint.chk"); ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_TRUE(fs::exists(cut / "checkpoint.chk"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<>(0, 400)(rng)));
+    const pid_t pid = static_cast<pid_t>(std::stol(slurp(pidFile)));
+    ASSERT_EQ(::kill(pid, SIGKILL), 0) << "the run ended before it could be killed";
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ASSERT_FALSE(fs::exists(cut / "final.data")) << "killed before the end";
+    if (attempt == 1) // as if killed while writing the next checkpoint
+      std::ofstream(cut / "checkpoint.chk.tmp", std::ios::binary) << "CHUTECK1 half-written";
+
+    ASSERT_EQ(run("resume --quiet --no-plots " + cut.string()), 0);
+    EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data")) << "attempt " << attempt;
+    EXPECT_EQ(slurp(cut / "dump.lammpstrj"), slurp(whole / "dump.lammpstrj"));
+    EXPECT_EQ(thermoWithoutRate(cut / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
+  }
+}
+
+TEST(Resume, RefusesAFolderWithoutACheckpointOrWithADamagedOne) {
+  const fs::path empty = scratch("nothing");
+  fs::create_directories(empty);
+  EXPECT_NE(run("resume " + empty.string()), 0);
+  std::ofstream(empty / "checkpoint.chk") << "garbage";
+  EXPECT_NE(run("resume " + empty.string()), 0);
+}
+
+TEST(Resume, QuickSweepRunsEveryStageAndResumesAfterAKill) {
+  const fs::path whole = scratch("sweep");
+  const std::string quick = "sweep --quick --quiet --no-plots --set n=500 --set lx=6 --set ly=6 "
+                            "--set checkpoint_every=1 --set average_time=1";
+  ASSERT_EQ(run(quick + " --out " + whole.string()), 0);
+  const std::string table = slurp(whole / "sweep.csv");
+  EXPECT_NE(table.find("\n24,"), std::string::npos) << table;
+  EXPECT_NE(table.find(",stopped,"), std::string::npos) << table;
+  EXPECT_NE(table.find("\n0,static,"), std::string::npos) << table;
+
+  const fs::path cut = scratch("sweepcut");
+  const fs::path pidFile = scratch("sweeppid");
+  ASSERT_EQ(std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + quick +
+                         " --out " + cut.string() + " > /dev/null 2>&1 & echo $! > " +
+                         pidFile.string())
+                            .c_str()),
+            0);
+  for (int k = 0; k < 1200 && !fs::exists(cut / "checkpoint.chk"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_EQ(run("resume --quiet --no-plots " + cut.string()), 0);
+  EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
+  EXPECT_EQ(slurp(cut / "sweep.csv"), table);
+}

@@ -1,0 +1,121 @@
+#!/usr/bin/python3
+"""Draws the paper's Figures 1-5 from a `chute sweep` folder: phi and KE against theta (fig1),
+P(f) with its small-force inset (fig2), g(r) with the second-peak inset (fig3), n_c, z_c, s_c
+against theta with the isostatic values (fig4) and P(zeta) (fig5), as RUN_DIR/fig*.png."""
+import csv
+import glob
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+
+
+def num(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def column(table, name):
+    return [num(r.get(name)) for r in table]
+
+
+def angle_folders(run):
+    out = []
+    for d in sorted(glob.glob(os.path.join(run, "angle_*"))):
+        parts = os.path.basename(d).split("_")
+        out.append((float(parts[1]), parts[2], d))
+    return sorted(out, key=lambda t: -t[0])
+
+
+def curve(ax, path, x, y, label, **kw):
+    if not os.path.exists(path):
+        return False
+    t = rows(path)
+    if not t or x not in t[0] or y not in t[0]:
+        return False
+    ax.plot(column(t, x), column(t, y), label=label, **kw)
+    return True
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit("usage: plot_sweep.py RUN_DIR")
+    run = sys.argv[1]
+    try:
+        table = rows(os.path.join(run, "sweep.csv"))
+    except OSError as e:
+        sys.exit(f"plot_sweep.py: cannot read {run}/sweep.csv: {e.strerror}")
+    flowing = [r for r in table if r["state"] in ("flowing", "unsteady")]
+    static = [r for r in table if r["state"] in ("stopped", "static")]
+
+    fig, ax = plt.subplots(2, 1, figsize=(5, 6), sharex=True)
+    ax[0].errorbar(column(flowing, "theta"), column(flowing, "phi"), column(flowing, "phi_err"), fmt="o-")
+    ax[0].errorbar(column(static, "theta"), column(static, "phi"), column(static, "phi_err"), fmt="s", label="static")
+    ax[0].set_ylabel(r"$\phi$")
+    ax[0].legend()
+    ax[1].semilogy(column(flowing, "theta"), column(flowing, "ke"), "o-")
+    ax[1].set_ylabel("KE / mgd")
+    ax[1].set_xlabel(r"$\theta$ (degrees)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run, "fig1_phi_ke.png"), dpi=110)
+
+    folders = angle_folders(run)
+    for name, fname, xcol, ycol, xlabel, ylabel, logy, inset in [
+        ("fig2_pf.png", "pf_linear.csv", "f", "P", "f", "P(f)", True, (0, 1.5)),
+        ("fig3_gr.png", "gr.csv", "r", "g", "r / d", "g(r)", False, (1.5, 2.2)),
+        ("fig5_pzeta.png", "pzeta.csv", "zeta", "P", r"$\zeta$", r"P($\zeta$)", True, None),
+    ]:
+        fig, a = plt.subplots(figsize=(5.5, 4))
+        sub = a.inset_axes([0.55, 0.55, 0.4, 0.4]) if inset else None
+        for theta, state, d in folders:
+            path = os.path.join(d, fname)
+            if not os.path.exists(path):
+                continue
+            t = rows(path)
+            if not t:
+                continue
+            keys = list(t[0].keys())
+            xk = xcol if xcol in keys else keys[0]
+            yk = ycol if ycol in keys else keys[1]
+            x, y = column(t, xk), column(t, yk)
+            a.plot(x, y, label=f"{theta:g}° {state}")
+            if sub is not None:
+                sub.plot(x, y)
+        if logy:
+            a.set_yscale("log")
+        if sub is not None:
+            sub.set_xlim(*inset)
+        a.set_xlabel(xlabel)
+        a.set_ylabel(ylabel)
+        a.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(run, name), dpi=110)
+
+    fig, a = plt.subplots(figsize=(5.5, 4))
+    th = column(table, "theta")
+    a.errorbar(th, column(table, "z_c"), column(table, "z_c_err"), fmt="D", label="$z_c$")
+    a.errorbar(th, column(table, "s_c"), column(table, "s_c_err"), fmt="o", label="$s_c$")
+    a.axhline(4, ls=":", c="k")
+    a.axhline(6, ls="--", c="k")
+    a.set_xlabel(r"$\theta$ (degrees)")
+    b = a.twinx()
+    b.errorbar(th, column(table, "n_c"), column(table, "n_c_err"), fmt="s", c="C3", label="$n_c$")
+    b.set_ylabel("$n_c$")
+    a.legend(loc="upper left")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run, "fig4_zc_nc_sc.png"), dpi=110)
+
+
+if __name__ == "__main__":
+    main()
