@@ -45,7 +45,7 @@ Result runChute(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
 }
 
-const char* kSmall = "--quiet --no-plots --set n=200 --set lx=5 --set ly=5 --set time=0.4 "
+const char* kSmall = "--quiet --no-plots --set analyze_from=0 --set n=200 --set lx=5 --set ly=5 --set time=0.4 "
                      "--set dump_every=0.2";
 
 void expectOneLineError(const Result& r, const std::string& mention) {

@@ -238,7 +238,8 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
   if (sim.stepCount() % thermoSteps_ != 0) // the time series ends at the last step
     thermo_->write({sim.stepCount(), sim.time(), measure(sim, cfg_.bulk), sim.rebuildCount(), 0.0,
                     sim.params().thetaDeg});
-  dump_->write(sim.stepCount(), sim.particles(), sim.params().box);
+  if (dumpSteps_ == 0 || sim.stepCount() % dumpSteps_ != 0) // else advance() wrote it
+    dump_->write(sim.stepCount(), sim.particles(), sim.params().box);
   bar_.update(bar_.total(), "done");
   writeLammpsData((out / "final.data").string(), sim.particles(), sim.params().box);
   DeckOptions deck;

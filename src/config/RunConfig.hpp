@@ -22,8 +22,8 @@ struct RunConfig {
   double dumpEvery = 5;    // tau
   std::uint64_t seed = 1;
   std::string init;        // LAMMPS data file, or empty to build bed and pile
-  double analyzeEvery = 1; // tau between analysis samples, 0 = off
-  double analyzeFrom = 0;  // tau of the first analysis sample
+  double analyzeEvery = 2; // tau between analysis samples, 0 = off
+  double analyzeFrom = 10; // tau of the first analysis sample
   double checkpointEvery = 10; // tau between exact checkpoints, 0 = off
   TiltProtocolParams protocol; // the sweep's angles, windows, criteria and thresholds
 

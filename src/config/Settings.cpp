@@ -75,9 +75,10 @@ std::vector<SettingSpec> makeSpecs() {
       {"static_configs", K::Integer, "5", "", "sweep: configurations of a static pile", 1, 1e6},
       {"static_spacing", K::Real, "1", "tau", "sweep: time between static configurations", 0,
        kInf, true},
-      {"analyze_every", K::Real, "1", "tau",
+      {"analyze_every", K::Real, "2", "tau",
        "interval of analysis samples (contact + particle dump frames, CSVs; 0 = off)", 0, kInf},
-      {"analyze_from", K::Real, "0", "tau", "time of the first analysis sample", 0, kInf},
+      {"analyze_from", K::Real, "10", "tau",
+       "time of the first analysis sample (leaves out the pile's fall)", 0, kInf},
   };
 }
 
