@@ -11,6 +11,7 @@ void PairForceArrays::resize(std::size_t pairs) {
   for (auto* c : {&fx, &fy, &fz, &tx, &ty, &tz})
     c->resize(pairs);
   active.resize(pairs);
+  candidates.resize(pairs);
 }
 
 namespace {
@@ -29,8 +30,9 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, const PeriodicB
   double *otx = out.tx.data(), *oty = out.ty.data(), *otz = out.tz.data();
 
   std::uint32_t* active = out.active.data();
+  std::uint32_t* candidates = out.candidates.data();
   const bool advance = law.advance > 0.0;
-  std::vector<std::uint32_t> offset;
+  std::vector<std::uint32_t>& offset = out.threadOffsets;
 
   // Only about half the list pairs touch: a cheap vectorised pass settles the others and lists
   // the touching ones (in pair order, so the result is the same for any thread count), and the
@@ -46,7 +48,7 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, const PeriodicB
       const std::uint32_t a = pi[k], b = pj[k];
       const double dx = box.wrapDx(x[a] - x[b]), dy = box.wrapDy(y[a] - y[b]), dz = z[a] - z[b];
       const bool touching = dx * dx + dy * dy + dz * dz < kDiameter * kDiameter;
-      active[lo + count] = static_cast<std::uint32_t>(k);
+      candidates[lo + count] = static_cast<std::uint32_t>(k);
       count += touching ? 1u : 0u;
       if (!touching) {
         ofx[k] = ofy[k] = ofz[k] = otx[k] = oty[k] = otz[k] = 0.0;
@@ -59,11 +61,9 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, const PeriodicB
 #pragma omp single
     for (int t = 0; t < nt; ++t)
       offset[static_cast<std::size_t>(t) + 1] += offset[static_cast<std::size_t>(t)];
-    // Move this block's touching pairs down to its place in the compact list; blocks are in
-    // order, and a block's target range never overlaps a later block's source range.
-    std::vector<std::uint32_t> mine(active + lo, active + lo + count);
-#pragma omp barrier
-    std::copy(mine.begin(), mine.end(), active + offset[static_cast<std::size_t>(tid)]);
+    // Each block's touching pairs, in order, at the block's place in the compact list.
+    std::copy(candidates + lo, candidates + lo + count,
+              active + offset[static_cast<std::size_t>(tid)]);
 #pragma omp barrier
     const std::ptrdiff_t touchingPairs = offset[static_cast<std::size_t>(nt)];
 

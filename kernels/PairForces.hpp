@@ -14,7 +14,9 @@ namespace chute {
 // Force on i[k] and torque on each member of pair k, one entry per Verlet pair.
 struct PairForceArrays {
   std::vector<double> fx, fy, fz, tx, ty, tz;
-  std::vector<std::uint32_t> active; // scratch: the touching pairs of the last evaluation
+  // Scratch kept between steps so the hot path allocates nothing: the touching pairs of the last
+  // evaluation, each thread block's candidates, and the blocks' offsets in the compact list.
+  std::vector<std::uint32_t> active, candidates, threadOffsets;
   void resize(std::size_t pairs);
 };
 
