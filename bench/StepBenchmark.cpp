@@ -3,7 +3,10 @@
 #include <benchmark/benchmark.h>
 
 #include "BenchmarkStates.hpp"
+#include "AccumulationBaselines.hpp"
 #include "kernels/PairForces.hpp"
+
+#include <cmath>
 
 using namespace chute;
 
@@ -29,10 +32,12 @@ double bytesPerParticle(const Simulation& sim) {
   const double store = static_cast<double>(p.size()) * (16 * sizeof(double) + sizeof(std::int32_t) + 1 +
                                                         3 * sizeof(double) /* rebuild origin */);
   const auto& l = sim.pairs();
-  const double list = static_cast<double>(l.i.size() * 2 + l.secondPairs.size() + l.firstBegin.size() +
-                                          l.secondBegin.size()) * sizeof(std::uint32_t);
+  const double list =
+      static_cast<double>(l.i.size() * 2 + l.colourBegin.size()) * sizeof(std::uint32_t);
   const double history = static_cast<double>(sim.history().sx.size()) * 5 * sizeof(double);
-  const double forces = static_cast<double>(sim.pairForces().fx.size()) * 6 * sizeof(double);
+  // Pair forces and torques, plus the compaction scratch (active and candidate pair indices).
+  const double forces = static_cast<double>(sim.pairForces().fx.size()) *
+                        (6 * sizeof(double) + 2 * sizeof(std::uint32_t));
   return (store + list + history + forces) / static_cast<double>(p.size());
 }
 
@@ -58,14 +63,39 @@ void BM_PairKernel(benchmark::State& state) {
   setCounters(state, sim, 1);
 }
 
-void BM_Gather(benchmark::State& state) {
+// The accumulation of the pair forces onto particles: production (coloured) and the baselines.
+enum class Accumulation { Coloured, Atomic, ThreadPrivate, Gather };
+
+void BM_Accumulate(benchmark::State& state) {
+  const auto kind = static_cast<Accumulation>(state.range(0));
   Simulation sim = bench::tiledFlow(1, 1);
   ParticleStore store = sim.particles();
+  PairForceArrays pairs = sim.pairForces();
+  bench::PrivateArrays scratch;
+  const bench::GatherIndex index = bench::buildGatherIndex(sim.pairs(), store.size());
   for (auto _ : state) {
-    gatherPairForces(sim.pairs(), sim.pairForces(), store);
+    switch (kind) {
+    case Accumulation::Coloured: accumulatePairForces(sim.pairs(), pairs, store); break;
+    case Accumulation::Atomic: bench::accumulateAtomic(sim.pairs(), pairs, store); break;
+    case Accumulation::ThreadPrivate:
+      bench::accumulatePrivate(sim.pairs(), pairs, store, scratch);
+      break;
+    case Accumulation::Gather: bench::accumulateGather(sim.pairs(), index, pairs, store); break;
+    }
     benchmark::DoNotOptimize(store.fx.data());
   }
+  // Every variant must produce the step's own contact forces (up to summation order).
+  const ParticleStore& ref = sim.particles();
+  ParticleStore expected = ref;
+  accumulatePairForces(sim.pairs(), pairs, expected);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < store.size(); ++k)
+    worst = std::max({worst, std::abs(store.fx[k] - expected.fx[k]),
+                      std::abs(store.tz[k] - expected.tz[k])});
+  if (worst > 1e-9)
+    state.SkipWithError("accumulation variant disagrees with the coloured sum");
   setCounters(state, sim, 1);
+  state.counters["colours"] = static_cast<double>(sim.pairs().colours());
 }
 
 void BM_NeighbourBuild(benchmark::State& state) {
@@ -103,7 +133,11 @@ BENCHMARK(BM_FullStep)
     ->UseRealTime()
     ->Iterations(3);
 BENCHMARK(BM_PairKernel)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_Gather)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_Accumulate)
+    ->ArgName("coloured0_atomic1_private2_gather3")
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_MortonReorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 

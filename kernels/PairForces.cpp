@@ -1,4 +1,4 @@
-// Pair-force and gather kernels: plain loops over contiguous pair and particle arrays.
+// Pair-force and coloured accumulation kernels: plain loops over contiguous pair and particle arrays.
 #include "kernels/PairForces.hpp"
 
 #include <algorithm>
@@ -66,6 +66,8 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, const PeriodicB
               active + offset[static_cast<std::size_t>(tid)]);
 #pragma omp barrier
     const std::ptrdiff_t touchingPairs = offset[static_cast<std::size_t>(nt)];
+#pragma omp single nowait
+    out.touchingPairs = static_cast<std::size_t>(touchingPairs);
 
     // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
 #pragma omp for simd schedule(static)
@@ -110,37 +112,50 @@ void computePairForces(const ContactLaw& law, const ParticleStore& store, const 
   pairLoop(law, store, box, list, history, out);
 }
 
-void gatherPairForces(const VerletList& list, const PairForceArrays& pairs, ParticleStore& store) {
+void accumulatePairForces(const VerletList& list, PairForceArrays& pairs, ParticleStore& store) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
-  const std::uint32_t* fb = list.firstBegin.data();
-  const std::uint32_t* sb = list.secondBegin.data();
-  const std::uint32_t* sp = list.secondPairs.data();
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t p = 0; p < n; ++p) {
-    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-    for (std::uint32_t k = fb[p]; k < fb[p + 1]; ++k) {
-      fx += pairs.fx[k];
-      fy += pairs.fy[k];
-      fz += pairs.fz[k];
-      tx += pairs.tx[k];
-      ty += pairs.ty[k];
-      tz += pairs.tz[k];
+  const std::size_t colours = list.colours();
+  const std::uint32_t* active = pairs.active.data();
+  const std::uint32_t* activeEnd = active + pairs.touchingPairs;
+  auto& cb = pairs.colourActiveBegin;
+  cb.resize(colours + 1);
+  for (std::size_t c = 0; c < colours; ++c)
+    cb[c] = static_cast<std::uint32_t>(std::lower_bound(active, activeEnd, list.colourBegin[c]) -
+                                       active);
+  cb[colours] = static_cast<std::uint32_t>(pairs.touchingPairs);
+
+  const std::uint32_t* pi = list.i.data();
+  const std::uint32_t* pj = list.j.data();
+  const double *pfx = pairs.fx.data(), *pfy = pairs.fy.data(), *pfz = pairs.fz.data();
+  const double *ptx = pairs.tx.data(), *pty = pairs.ty.data(), *ptz = pairs.tz.data();
+  double *fx = store.fx.data(), *fy = store.fy.data(), *fz = store.fz.data();
+  double *tx = store.tx.data(), *ty = store.ty.data(), *tz = store.tz.data();
+#pragma omp parallel
+  {
+#pragma omp for simd schedule(static)
+    for (std::ptrdiff_t p = 0; p < n; ++p)
+      fx[p] = fy[p] = fz[p] = tx[p] = ty[p] = tz[p] = 0.0;
+    for (std::size_t c = 0; c < colours; ++c) {
+      const std::ptrdiff_t lo = cb[c], hi = cb[c + 1];
+      // The implied barrier at the end of each colour is what makes the next one race-free.
+#pragma omp for simd schedule(static)
+      for (std::ptrdiff_t m = lo; m < hi; ++m) {
+        const std::uint32_t k = active[m];
+        const std::uint32_t a = pi[k], b = pj[k];
+        fx[a] += pfx[k];
+        fy[a] += pfy[k];
+        fz[a] += pfz[k];
+        fx[b] -= pfx[k];
+        fy[b] -= pfy[k];
+        fz[b] -= pfz[k];
+        tx[a] += ptx[k];
+        ty[a] += pty[k];
+        tz[a] += ptz[k];
+        tx[b] += ptx[k];
+        ty[b] += pty[k];
+        tz[b] += ptz[k];
+      }
     }
-    for (std::uint32_t m = sb[p]; m < sb[p + 1]; ++m) {
-      const std::uint32_t k = sp[m];
-      fx -= pairs.fx[k];
-      fy -= pairs.fy[k];
-      fz -= pairs.fz[k];
-      tx += pairs.tx[k];
-      ty += pairs.ty[k];
-      tz += pairs.tz[k];
-    }
-    store.fx[p] = fx;
-    store.fy[p] = fy;
-    store.fz[p] = fz;
-    store.tx[p] = tx;
-    store.ty[p] = ty;
-    store.tz[p] = tz;
   }
 }
 

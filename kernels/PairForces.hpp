@@ -1,4 +1,5 @@
-// Hot loops of the force computation: per-pair contact forces, then a per-particle gather.
+// Hot loops of the force computation: per-pair contact forces, then their colour-by-colour sum
+// onto the particles.
 #pragma once
 
 #include <vector>
@@ -16,7 +17,10 @@ struct PairForceArrays {
   std::vector<double> fx, fy, fz, tx, ty, tz;
   // Scratch kept between steps so the hot path allocates nothing: the touching pairs of the last
   // evaluation, each thread block's candidates, and the blocks' offsets in the compact list.
-  std::vector<std::uint32_t> active, candidates, threadOffsets;
+  // The touching pairs are active[0 .. touchingPairs), ascending, and those of colour c start at
+  // active[colourActiveBegin[c]].
+  std::vector<std::uint32_t> active, candidates, threadOffsets, colourActiveBegin;
+  std::size_t touchingPairs = 0;
   void resize(std::size_t pairs);
 };
 
@@ -26,10 +30,11 @@ struct PairForceArrays {
 void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
                        const VerletList& list, ContactHistory& history, PairForceArrays& out);
 
-// Sums the pair forces onto particles and overwrites store.f and store.t.
-// Each particle reads its own pairs in a fixed order (first-member pairs, then second-member
-// pairs, each ascending), so the sums are atomic-free and identical for every thread count.
-void gatherPairForces(const VerletList& list, const PairForceArrays& pairs, ParticleStore& store);
+// Overwrites store.f and store.t with the sums of the touching pairs' forces and torques.
+// Colour by colour: within a colour no slot occurs twice, so the threads (and the SIMD lanes)
+// write disjoint particles with no atomics, and every particle adds its pairs in colour order,
+// which is the same for any thread count.
+void accumulatePairForces(const VerletList& list, PairForceArrays& pairs, ParticleStore& store);
 
 
 } // namespace chute

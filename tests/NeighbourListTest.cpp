@@ -106,3 +106,48 @@ TEST(NeighbourList, MortonCodeInterleavesBits) {
   EXPECT_EQ(MortonCellList::mortonCode(3, 0, 0), 9u);
   EXPECT_EQ(MortonCellList::mortonCode(2, 2, 2), 56u);
 }
+
+TEST(NeighbourList, NoSlotOccursTwiceInAColourAndColoursAreFew) {
+  const Simulation& sim = test::densePile();
+  const VerletList& l = sim.pairs();
+  const std::size_t n = sim.particles().size();
+  ASSERT_GT(l.colours(), 1u);
+  ASSERT_EQ(l.colourBegin.back(), l.size());
+  std::vector<std::size_t> degree(n, 0);
+  for (std::size_t k = 0; k < l.size(); ++k)
+    ++degree[l.i[k]], ++degree[l.j[k]];
+  const std::size_t maxDegree = *std::max_element(degree.begin(), degree.end());
+  // Greedy colouring never needs more than 2 maxDegree - 1 colours, and never fewer than maxDegree.
+  EXPECT_LE(l.colours(), 2 * maxDegree - 1);
+  EXPECT_GE(l.colours(), maxDegree);
+  for (std::size_t c = 0; c < l.colours(); ++c) {
+    std::vector<char> seen(n, 0);
+    ASSERT_LT(l.colourBegin[c], l.colourBegin[c + 1]) << "colour " << c << " is empty";
+    for (std::size_t k = l.colourBegin[c]; k < l.colourBegin[c + 1]; ++k) {
+      ASSERT_FALSE(seen[l.i[k]]) << "slot " << l.i[k] << " twice in colour " << c;
+      ASSERT_FALSE(seen[l.j[k]]) << "slot " << l.j[k] << " twice in colour " << c;
+      seen[l.i[k]] = seen[l.j[k]] = 1;
+    }
+  }
+}
+
+TEST(NeighbourList, ColouringDependsOnlyOnThePairSet) {
+  // A checkpoint stores the list in colour order; colouring it again, or any shuffle of it, must
+  // give back the same order, or a resumed run would sum forces differently.
+  const VerletList& l = test::densePile().pairs();
+  VerletList shuffled = l;
+  std::vector<std::uint32_t> order(l.size());
+  std::iota(order.begin(), order.end(), 0u);
+  Random rng(11);
+  std::shuffle(order.begin(), order.end(), rng.engine());
+  for (std::size_t k = 0; k < l.size(); ++k) {
+    shuffled.i[k] = l.i[order[k]];
+    shuffled.j[k] = l.j[order[k]];
+  }
+  const std::vector<std::uint32_t> from = shuffled.colour(test::densePile().particles().size());
+  EXPECT_EQ(shuffled.i, l.i);
+  EXPECT_EQ(shuffled.j, l.j);
+  EXPECT_EQ(shuffled.colourBegin, l.colourBegin);
+  for (std::size_t k = 0; k < l.size(); ++k)
+    ASSERT_EQ(l.i[order[from[k]]], shuffled.i[k]);
+}

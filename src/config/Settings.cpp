@@ -195,17 +195,17 @@ void Settings::loadTomlText(const std::string& text, const std::string& path) {
   }
   for (const auto& [k, node] : table) {
     const std::string key(k.str());
-    std::string text;
+    std::string value;
     if (auto v = node.value<std::string>())
-      text = *v;
+      value = *v;
     else if (auto i = node.value_exact<int64_t>())
-      text = std::to_string(*i);
+      value = std::to_string(*i);
     else if (auto d = node.value_exact<double>())
-      text = fmt::format("{}", *d);
+      value = fmt::format("{}", *d);
     else
       throw std::invalid_argument(
           fmt::format("config {}: setting '{}' must be a number or a string", path, key));
-    set(key, text, "config " + path);
+    set(key, value, "config " + path);
   }
 }
 

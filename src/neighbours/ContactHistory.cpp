@@ -19,6 +19,15 @@ void ContactHistory::resize(std::size_t pairs) {
     c->assign(pairs, 0.0);
 }
 
+void ContactHistory::reorder(const std::vector<std::uint32_t>& from) {
+  for (auto* c : {&sx, &sy, &sz, &touching, &plastic}) {
+    std::vector<double> moved(from.size());
+    for (std::size_t k = 0; k < from.size(); ++k)
+      moved[k] = (*c)[from[k]];
+    c->swap(moved);
+  }
+}
+
 void HistoryCarry::collect(const VerletList& list, const ContactHistory& history,
                            const ParticleStore& store) {
   std::vector<std::size_t> live;

@@ -16,6 +16,8 @@ struct ContactHistory {
   std::vector<double> plastic;    // 1 while the contact sits on the Coulomb limit, else 0
 
   void resize(std::size_t pairs);
+  // Entry k becomes old entry from[k] (after the list was reordered the same way).
+  void reorder(const std::vector<std::uint32_t>& from);
 };
 
 // The touching contacts of a list, keyed by (smaller id, larger id) with the shear oriented

@@ -1,7 +1,9 @@
-// Parallel, thread-count-independent construction of the half Verlet list.
+// Parallel, thread-count-independent construction of the half Verlet list, and its colouring.
 #include "neighbours/VerletList.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <numeric>
 
 #include <omp.h>
 
@@ -72,25 +74,67 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
     j.insert(j.end(), localJ[t].begin(), localJ[t].end());
   }
 
-  index(n);
+  colour(n);
 }
 
-void VerletList::index(std::size_t n) {
-  firstBegin.assign(n + 1, 0);
-  for (std::uint32_t a : i)
-    ++firstBegin[a + 1];
-  for (std::size_t a = 0; a < n; ++a)
-    firstBegin[a + 1] += firstBegin[a];
-  // Reverse index: for each slot, the pairs in which it is the second member, ascending.
-  secondBegin.assign(n + 1, 0);
-  for (std::uint32_t b : j)
-    ++secondBegin[b + 1];
-  for (std::size_t a = 0; a < n; ++a)
-    secondBegin[a + 1] += secondBegin[a];
-  secondPairs.resize(j.size());
-  std::vector<std::uint32_t> fill(secondBegin.begin(), secondBegin.end() - 1);
-  for (std::size_t k = 0; k < j.size(); ++k)
-    secondPairs[fill[j[k]]++] = static_cast<std::uint32_t>(k);
+std::vector<std::uint32_t> VerletList::colour(std::size_t n) {
+  const std::size_t pairs = i.size();
+  // Canonical order first: by (i, j), which is how build() leaves the pairs.
+  std::vector<std::uint32_t> from(pairs);
+  std::iota(from.begin(), from.end(), 0u);
+  const auto before = [&](std::uint32_t a, std::uint32_t b) {
+    return i[a] != i[b] ? i[a] < i[b] : j[a] < j[b];
+  };
+  if (!std::is_sorted(from.begin(), from.end(), before))
+    std::sort(from.begin(), from.end(), before);
+
+  // Greedy edge colouring: each pair takes the lowest colour free at both of its slots. A slot
+  // with d pairs blocks at most d - 1 colours, so 2 * maxDegree - 1 colours always suffice.
+  std::vector<std::uint32_t> degree(n, 0);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    ++degree[i[k]];
+    ++degree[j[k]];
+  }
+  const std::uint32_t maxDegree = n ? *std::max_element(degree.begin(), degree.end()) : 0;
+  const std::size_t words = std::max<std::size_t>(1, (2 * std::size_t{maxDegree} + 63) / 64);
+  std::vector<std::uint64_t> taken(n * words, 0);
+  std::vector<std::uint32_t> colourOf(pairs);
+  std::uint32_t colours = 0;
+  for (std::size_t m = 0; m < pairs; ++m) {
+    const std::uint32_t k = from[m];
+    std::uint64_t* ta = &taken[i[k] * words];
+    std::uint64_t* tb = &taken[j[k] * words];
+    for (std::size_t w = 0; w < words; ++w) {
+      const std::uint64_t free = ~(ta[w] | tb[w]);
+      if (free == 0)
+        continue;
+      const int bit = std::countr_zero(free);
+      ta[w] |= std::uint64_t{1} << bit;
+      tb[w] |= std::uint64_t{1} << bit;
+      colourOf[k] = static_cast<std::uint32_t>(w * 64 + static_cast<std::size_t>(bit));
+      colours = std::max(colours, colourOf[k] + 1);
+      break;
+    }
+  }
+
+  // Stable counting sort by colour keeps the canonical order inside each colour.
+  colourBegin.assign(std::size_t{colours} + 1, 0);
+  for (std::size_t k = 0; k < pairs; ++k)
+    ++colourBegin[colourOf[k] + 1];
+  for (std::size_t c = 0; c < colours; ++c)
+    colourBegin[c + 1] += colourBegin[c];
+  std::vector<std::uint32_t> fill(colourBegin.begin(), colourBegin.end() - 1);
+  std::vector<std::uint32_t> sorted(pairs);
+  for (std::size_t m = 0; m < pairs; ++m)
+    sorted[fill[colourOf[from[m]]]++] = from[m];
+  std::vector<std::uint32_t> ni(pairs), nj(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    ni[k] = i[sorted[k]];
+    nj[k] = j[sorted[k]];
+  }
+  i.swap(ni);
+  j.swap(nj);
+  return sorted;
 }
 
 } // namespace chute

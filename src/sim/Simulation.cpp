@@ -28,7 +28,9 @@ Simulation::Simulation(SimulationParams params, SimulationState state)
       z0_(std::move(state.z0)), step_(state.step), rebuilds_(state.rebuilds) {
   setTheta(state.thetaDeg);
   params_.globalDamping = state.globalDamping;
-  list_.index(store_.size());
+  // The colours are a function of the pair set, so this gives back the exporting run's order.
+  const std::vector<std::uint32_t> from = list_.colour(store_.size());
+  history_.reorder(from);
   // The cell list is rebuilt from scratch at the next rebuild and needs no restoring; the forces
   // of the last step came with the particles.
 }
@@ -102,7 +104,7 @@ void Simulation::rebuild() {
 
 void Simulation::computeForces(const ContactLaw& law) {
   computePairForces(law, store_, params_.box, list_, history_, pairForces_);
-  gatherPairForces(list_, pairForces_, store_);
+  accumulatePairForces(list_, pairForces_, store_);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store_.size());
   const double gx = gx_, gz = gz_, damp = params_.globalDamping;
   ParticleStore& s = store_;
