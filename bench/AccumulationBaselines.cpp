@@ -95,8 +95,9 @@ GatherIndex buildGatherIndex(const VerletList& list, std::size_t n) {
   return g;
 }
 
-void accumulateGather(const VerletList& list, const GatherIndex& g, const PairForceArrays& pairs,
-                      ParticleStore& store) {
+void accumulateGather(const VerletList& list, const GatherIndex& g, const ContactHistory& history,
+                      const PairForceArrays& pairs, ParticleStore& store) {
+  const double* on = history.touching.data();
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
   const std::size_t half = list.size();
 #pragma omp parallel for schedule(static)
@@ -104,11 +105,15 @@ void accumulateGather(const VerletList& list, const GatherIndex& g, const PairFo
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
     for (std::uint32_t m = g.firstBegin[p]; m < g.firstBegin[p + 1]; ++m) {
       const std::uint32_t k = g.secondPairs[m];
+      if (on[k] == 0.0)
+        continue;
       fx += pairs.fx[k], fy += pairs.fy[k], fz += pairs.fz[k];
       tx += pairs.tx[k], ty += pairs.ty[k], tz += pairs.tz[k];
     }
     for (std::uint32_t m = g.secondBegin[p]; m < g.secondBegin[p + 1]; ++m) {
       const std::uint32_t k = g.secondPairs[half + m];
+      if (on[k] == 0.0)
+        continue;
       fx -= pairs.fx[k], fy -= pairs.fy[k], fz -= pairs.fz[k];
       tx += pairs.tx[k], ty += pairs.ty[k], tz += pairs.tz[k];
     }

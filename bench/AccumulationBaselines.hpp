@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "kernels/PairForces.hpp"
+#include "neighbours/ContactHistory.hpp"
 
 namespace chute::bench {
 
@@ -26,7 +27,9 @@ struct GatherIndex {
   std::vector<std::uint32_t> firstBegin, secondBegin, secondPairs;
 };
 GatherIndex buildGatherIndex(const VerletList& list, std::size_t n);
+// Non-touching pairs' force entries are stale, so the gather masks them with history.touching.
 void accumulateGather(const VerletList& list, const GatherIndex& index,
-                      const PairForceArrays& pairs, ParticleStore& store);
+                      const ContactHistory& history, const PairForceArrays& pairs,
+                      ParticleStore& store);
 
 } // namespace chute::bench

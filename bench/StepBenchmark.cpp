@@ -1,4 +1,4 @@
-// Benchmarks of the full step and its parts on the paper's flowing chute, with counters that
+// Benchmarks of the full step and its parts (the pair kernel alone evaluates without summing) on the paper's flowing chute, with counters that
 // compare across codes: particle-steps per second and ns per particle-step.
 #include <benchmark/benchmark.h>
 
@@ -63,31 +63,38 @@ void BM_PairKernel(benchmark::State& state) {
   setCounters(state, sim, 1);
 }
 
-// The accumulation of the pair forces onto particles: production (coloured) and the baselines.
+// The contact forces summed onto particles: the production kernel (coloured sum) and the
+// baselines it must beat, each the same evaluation followed by another way of summing.
 enum class Accumulation { Coloured, Atomic, ThreadPrivate, Gather };
 
-void BM_Accumulate(benchmark::State& state) {
+void BM_ContactForces(benchmark::State& state) {
   const auto kind = static_cast<Accumulation>(state.range(0));
   Simulation sim = bench::tiledFlow(1, 1);
+  const ContactLaw law = ContactLaw::from(sim.params().contact, sim.params().dt).setupPass();
+  const PeriodicBox& box = sim.params().box;
   ParticleStore store = sim.particles();
-  PairForceArrays pairs = sim.pairForces();
+  ContactHistory history = sim.history();
+  PairForceArrays pairs;
   bench::PrivateArrays scratch;
   const bench::GatherIndex index = bench::buildGatherIndex(sim.pairs(), store.size());
   for (auto _ : state) {
-    switch (kind) {
-    case Accumulation::Coloured: accumulatePairForces(sim.pairs(), pairs, store); break;
-    case Accumulation::Atomic: bench::accumulateAtomic(sim.pairs(), pairs, store); break;
-    case Accumulation::ThreadPrivate:
-      bench::accumulatePrivate(sim.pairs(), pairs, store, scratch);
-      break;
-    case Accumulation::Gather: bench::accumulateGather(sim.pairs(), index, pairs, store); break;
+    if (kind == Accumulation::Coloured) {
+      computeContactForces(law, store, box, sim.pairs(), history, pairs);
+    } else {
+      computePairForces(law, store, box, sim.pairs(), history, pairs);
+      if (kind == Accumulation::Atomic)
+        bench::accumulateAtomic(sim.pairs(), pairs, store);
+      else if (kind == Accumulation::ThreadPrivate)
+        bench::accumulatePrivate(sim.pairs(), pairs, store, scratch);
+      else
+        bench::accumulateGather(sim.pairs(), index, history, pairs, store);
     }
     benchmark::DoNotOptimize(store.fx.data());
   }
-  // Every variant must produce the step's own contact forces (up to summation order).
-  const ParticleStore& ref = sim.particles();
-  ParticleStore expected = ref;
-  accumulatePairForces(sim.pairs(), pairs, expected);
+  // Every variant must give the production kernel's forces (up to summation order).
+  ParticleStore expected = sim.particles();
+  ContactHistory h = sim.history();
+  computeContactForces(law, expected, box, sim.pairs(), h, pairs);
   double worst = 0.0;
   for (std::size_t k = 0; k < store.size(); ++k)
     worst = std::max({worst, std::abs(store.fx[k] - expected.fx[k]),
@@ -133,7 +140,7 @@ BENCHMARK(BM_FullStep)
     ->UseRealTime()
     ->Iterations(3);
 BENCHMARK(BM_PairKernel)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_Accumulate)
+BENCHMARK(BM_ContactForces)
     ->ArgName("coloured0_atomic1_private2_gather3")
     ->DenseRange(0, 3)
     ->Unit(benchmark::kMicrosecond)

@@ -1,4 +1,4 @@
-// Pair-force and coloured accumulation kernels: plain loops over contiguous pair and particle arrays.
+// The contact-force kernel: plain loops over contiguous pair and particle arrays.
 #include "kernels/PairForces.hpp"
 
 #include <algorithm>
@@ -12,49 +12,110 @@ void PairForceArrays::resize(std::size_t pairs) {
     c->resize(pairs);
   active.resize(pairs);
   candidates.resize(pairs);
+  flag.resize(pairs);
 }
 
 namespace {
-void pairLoop(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
-              const VerletList& list, ContactHistory& history, PairForceArrays& out) {
-  const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(list.size());
-  const std::uint32_t* pi = list.i.data();
-  const std::uint32_t* pj = list.j.data();
-  const double *x = store.x.data(), *y = store.y.data(), *z = store.z.data();
-  const double *vx = store.vx.data(), *vy = store.vy.data(), *vz = store.vz.data();
-  const double *wx = store.wx.data(), *wy = store.wy.data(), *wz = store.wz.data();
-  const double* im = store.invMass.data();
-  double *sx = history.sx.data(), *sy = history.sy.data(), *sz = history.sz.data();
-  double *touch = history.touching.data(), *plast = history.plastic.data();
-  double *ofx = out.fx.data(), *ofy = out.fy.data(), *ofz = out.fz.data();
-  double *otx = out.tx.data(), *oty = out.ty.data(), *otz = out.tz.data();
+// Pointers into the particle, list and history arrays, and the law on one touching pair.
+struct PairData {
+  const std::uint32_t *pi, *pj, *active;
+  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *im;
+  double *sx, *sy, *sz, *touch, *plast;
+  double *ofx, *ofy, *ofz, *otx, *oty, *otz;
+  PeriodicBox box;
+  ContactLaw law;
 
+  // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
+  [[gnu::always_inline]] ContactOutput evaluate(std::ptrdiff_t m, std::uint32_t& a,
+                                                std::uint32_t& b) const {
+    const std::uint32_t k = active[m];
+    a = pi[k];
+    b = pj[k];
+    ContactInput in;
+    in.dx = box.wrapDx(x[a] - x[b]);
+    in.dy = box.wrapDy(y[a] - y[b]);
+    in.dz = z[a] - z[b];
+    in.vx = vx[a] - vx[b];
+    in.vy = vy[a] - vy[b];
+    in.vz = vz[a] - vz[b];
+    in.wix = wx[a];
+    in.wiy = wy[a];
+    in.wiz = wz[a];
+    in.wjx = wx[b];
+    in.wjy = wy[b];
+    in.wjz = wz[b];
+    in.meff = 1.0 / (im[a] + im[b]);
+    ContactOutput o;
+    evaluateContact(law, in, sx[k], sy[k], sz[k], touch[k], plast[k], o);
+    ofx[k] = o.fx;
+    ofy[k] = o.fy;
+    ofz[k] = o.fz;
+    otx[k] = o.tx;
+    oty[k] = o.ty;
+    otz[k] = o.tz;
+    return o;
+  }
+};
+
+// Sum = true also adds every pair to its two particles, colour by colour (production);
+// false leaves store.f and store.t alone (for the benchmarks' accumulation baselines).
+template <bool Sum>
+void pairLoop(const ContactLaw& law, const ParticleStore& store, ParticleStore* sum,
+              const PeriodicBox& box, const VerletList& list, ContactHistory& history,
+              PairForceArrays& out) {
+  const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(list.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
+  const PairData d{list.i.data(),     list.j.data(),         out.active.data(),  store.x.data(),
+                   store.y.data(),    store.z.data(),        store.vx.data(),    store.vy.data(),
+                   store.vz.data(),   store.wx.data(),       store.wy.data(),    store.wz.data(),
+                   store.invMass.data(), history.sx.data(),  history.sy.data(), history.sz.data(),
+                   history.touching.data(), history.plastic.data(), out.fx.data(), out.fy.data(),
+                   out.fz.data(),     out.tx.data(),         out.ty.data(),      out.tz.data(),
+                   box,               law};
+  const std::uint32_t *pi = d.pi, *pj = d.pj;
+  const double *x = d.x, *y = d.y, *z = d.z;
   std::uint32_t* active = out.active.data();
   std::uint32_t* candidates = out.candidates.data();
+  std::uint32_t* flag = out.flag.data();
+  double *fx = nullptr, *fy = nullptr, *fz = nullptr, *tx = nullptr, *ty = nullptr, *tz = nullptr;
+  if constexpr (Sum) {
+    fx = sum->fx.data(), fy = sum->fy.data(), fz = sum->fz.data();
+    tx = sum->tx.data(), ty = sum->ty.data(), tz = sum->tz.data();
+  }
   const bool advance = law.advance > 0.0;
   std::vector<std::uint32_t>& offset = out.threadOffsets;
+  std::vector<std::uint32_t>& cb = out.colourActiveBegin;
+  const std::size_t colours = list.colours();
 
   // Only about half the list pairs touch: a cheap vectorised pass settles the others and lists
   // the touching ones (in pair order, so the result is the same for any thread count), and the
-  // full law runs on those alone.
+  // full law runs on those alone. Force entries of pairs that do not touch are left stale.
 #pragma omp parallel
   {
     const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
 #pragma omp single
     offset.assign(static_cast<std::size_t>(nt) + 1, 0);
+    if constexpr (Sum) {
+#pragma omp for simd schedule(static) nowait
+      for (std::ptrdiff_t p = 0; p < n; ++p)
+        fx[p] = fy[p] = fz[p] = tx[p] = ty[p] = tz[p] = 0.0;
+    }
     const std::ptrdiff_t lo = pairs * tid / nt, hi = pairs * (tid + 1) / nt;
-    std::uint32_t count = 0;
+    // The test vectorises; a branch on it would mispredict on about half the pairs.
+#pragma omp simd
     for (std::ptrdiff_t k = lo; k < hi; ++k) {
       const std::uint32_t a = pi[k], b = pj[k];
       const double dx = box.wrapDx(x[a] - x[b]), dy = box.wrapDy(y[a] - y[b]), dz = z[a] - z[b];
-      const bool touching = dx * dx + dy * dy + dz * dz < kDiameter * kDiameter;
+      flag[k] = dx * dx + dy * dy + dz * dz < kDiameter * kDiameter ? 1 : 0;
+    }
+    // A pair that does not touch keeps zero history, so only a contact that has just opened
+    // (rare, so the branch predicts well) needs resetting.
+    std::uint32_t count = 0;
+    for (std::ptrdiff_t k = lo; k < hi; ++k) {
       candidates[lo + count] = static_cast<std::uint32_t>(k);
-      count += touching ? 1u : 0u;
-      if (!touching) {
-        ofx[k] = ofy[k] = ofz[k] = otx[k] = oty[k] = otz[k] = 0.0;
-        if (advance)
-          sx[k] = sy[k] = sz[k] = touch[k] = plast[k] = 0.0;
-      }
+      count += flag[k];
+      if (advance && flag[k] == 0 && d.touch[k] != 0.0)
+        d.sx[k] = d.sy[k] = d.sz[k] = d.touch[k] = d.plast[k] = 0.0;
     }
     offset[static_cast<std::size_t>(tid) + 1] = count;
 #pragma omp barrier
@@ -66,97 +127,68 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, const PeriodicB
               active + offset[static_cast<std::size_t>(tid)]);
 #pragma omp barrier
     const std::ptrdiff_t touchingPairs = offset[static_cast<std::size_t>(nt)];
-#pragma omp single nowait
-    out.touchingPairs = static_cast<std::size_t>(touchingPairs);
 
-    // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
+    if constexpr (Sum) {
+#pragma omp single
+      {
+        out.touchingPairs = static_cast<std::size_t>(touchingPairs);
+        cb.resize(colours + 1);
+        for (std::size_t c = 0; c < colours; ++c)
+          cb[c] = static_cast<std::uint32_t>(
+              std::lower_bound(active, active + touchingPairs, list.colourBegin[c]) - active);
+        cb[colours] = static_cast<std::uint32_t>(touchingPairs);
+      }
+      // Within a colour no particle occurs twice, so the lanes and threads add to disjoint
+      // particles; the barrier closing each colour orders the colours. Every particle thus
+      // receives its pairs in colour order, whatever the thread count.
+      for (std::size_t c = 0; c < colours; ++c) {
+        const std::ptrdiff_t clo = cb[c], chi = cb[c + 1];
 #pragma omp for simd schedule(static)
-    for (std::ptrdiff_t m = 0; m < touchingPairs; ++m) {
-      const std::uint32_t k = active[m];
-      const std::uint32_t a = pi[k], b = pj[k];
-      ContactInput in;
-      in.dx = box.wrapDx(x[a] - x[b]);
-      in.dy = box.wrapDy(y[a] - y[b]);
-      in.dz = z[a] - z[b];
-      in.vx = vx[a] - vx[b];
-      in.vy = vy[a] - vy[b];
-      in.vz = vz[a] - vz[b];
-      in.wix = wx[a];
-      in.wiy = wy[a];
-      in.wiz = wz[a];
-      in.wjx = wx[b];
-      in.wjy = wy[b];
-      in.wjz = wz[b];
-      in.meff = 1.0 / (im[a] + im[b]);
-      ContactOutput o;
-      evaluateContact(law, in, sx[k], sy[k], sz[k], touch[k], plast[k], o);
-      ofx[k] = o.fx;
-      ofy[k] = o.fy;
-      ofz[k] = o.fz;
-      otx[k] = o.tx;
-      oty[k] = o.ty;
-      otz[k] = o.tz;
+        for (std::ptrdiff_t m = clo; m < chi; ++m) {
+          std::uint32_t a, b;
+          const ContactOutput o = d.evaluate(m, a, b);
+          fx[a] += o.fx;
+          fy[a] += o.fy;
+          fz[a] += o.fz;
+          fx[b] -= o.fx;
+          fy[b] -= o.fy;
+          fz[b] -= o.fz;
+          tx[a] += o.tx;
+          ty[a] += o.ty;
+          tz[a] += o.tz;
+          tx[b] += o.tx;
+          ty[b] += o.ty;
+          tz[b] += o.tz;
+        }
+      }
+    } else {
+#pragma omp single nowait
+      out.touchingPairs = static_cast<std::size_t>(touchingPairs);
+#pragma omp for simd schedule(static)
+      for (std::ptrdiff_t m = 0; m < touchingPairs; ++m) {
+        std::uint32_t a, b;
+        d.evaluate(m, a, b);
+      }
     }
   }
 }
 } // namespace
 
-void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
-                       const VerletList& list, ContactHistory& history, PairForceArrays& out) {
+void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
+                          const VerletList& list, ContactHistory& history, PairForceArrays& out) {
   out.resize(list.size());
 #ifdef CHUTE_SLOW_PAIR_KERNEL
   // Built only by tools/perf-gate-selftest.sh: a read-only extra pass doubles the kernel's cost
   // (the physics is unchanged), to show that the performance gate catches a slower kernel.
-  pairLoop(law.setupPass(), store, box, list, history, out);
+  pairLoop<false>(law.setupPass(), store, nullptr, box, list, history, out);
 #endif
-  pairLoop(law, store, box, list, history, out);
+  pairLoop<true>(law, store, &store, box, list, history, out);
 }
 
-void accumulatePairForces(const VerletList& list, PairForceArrays& pairs, ParticleStore& store) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
-  const std::size_t colours = list.colours();
-  const std::uint32_t* active = pairs.active.data();
-  const std::uint32_t* activeEnd = active + pairs.touchingPairs;
-  auto& cb = pairs.colourActiveBegin;
-  cb.resize(colours + 1);
-  for (std::size_t c = 0; c < colours; ++c)
-    cb[c] = static_cast<std::uint32_t>(std::lower_bound(active, activeEnd, list.colourBegin[c]) -
-                                       active);
-  cb[colours] = static_cast<std::uint32_t>(pairs.touchingPairs);
-
-  const std::uint32_t* pi = list.i.data();
-  const std::uint32_t* pj = list.j.data();
-  const double *pfx = pairs.fx.data(), *pfy = pairs.fy.data(), *pfz = pairs.fz.data();
-  const double *ptx = pairs.tx.data(), *pty = pairs.ty.data(), *ptz = pairs.tz.data();
-  double *fx = store.fx.data(), *fy = store.fy.data(), *fz = store.fz.data();
-  double *tx = store.tx.data(), *ty = store.ty.data(), *tz = store.tz.data();
-#pragma omp parallel
-  {
-#pragma omp for simd schedule(static)
-    for (std::ptrdiff_t p = 0; p < n; ++p)
-      fx[p] = fy[p] = fz[p] = tx[p] = ty[p] = tz[p] = 0.0;
-    for (std::size_t c = 0; c < colours; ++c) {
-      const std::ptrdiff_t lo = cb[c], hi = cb[c + 1];
-      // The implied barrier at the end of each colour is what makes the next one race-free.
-#pragma omp for simd schedule(static)
-      for (std::ptrdiff_t m = lo; m < hi; ++m) {
-        const std::uint32_t k = active[m];
-        const std::uint32_t a = pi[k], b = pj[k];
-        fx[a] += pfx[k];
-        fy[a] += pfy[k];
-        fz[a] += pfz[k];
-        fx[b] -= pfx[k];
-        fy[b] -= pfy[k];
-        fz[b] -= pfz[k];
-        tx[a] += ptx[k];
-        ty[a] += pty[k];
-        tz[a] += ptz[k];
-        tx[b] += ptx[k];
-        ty[b] += pty[k];
-        tz[b] += ptz[k];
-      }
-    }
-  }
+void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
+                       const VerletList& list, ContactHistory& history, PairForceArrays& out) {
+  out.resize(list.size());
+  pairLoop<false>(law, store, nullptr, box, list, history, out);
 }
 
 } // namespace chute

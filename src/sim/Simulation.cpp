@@ -103,8 +103,7 @@ void Simulation::rebuild() {
 }
 
 void Simulation::computeForces(const ContactLaw& law) {
-  computePairForces(law, store_, params_.box, list_, history_, pairForces_);
-  accumulatePairForces(list_, pairForces_, store_);
+  computeContactForces(law, store_, params_.box, list_, history_, pairForces_);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store_.size());
   const double gx = gx_, gz = gz_, damp = params_.globalDamping;
   ParticleStore& s = store_;
