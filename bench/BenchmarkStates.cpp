@@ -38,7 +38,7 @@ const LammpsState& flowState() {
   return state;
 }
 
-Simulation tiledFlow(int kx, int ky) {
+Simulation tiledFlow(int kx, int ky, int reorderEvery) {
   const LammpsState& base = flowState();
   ParticleStore p;
   p.reserve(base.particles.size() * static_cast<std::size_t>(kx * ky));
@@ -52,7 +52,9 @@ Simulation tiledFlow(int kx, int ky) {
         p.wx.back() = b.wx[k], p.wy.back() = b.wy[k], p.wz.back() = b.wz[k];
       }
   PeriodicBox box{base.box.lx * kx, base.box.ly * ky};
-  Simulation sim(paperParams(box), std::move(p));
+  SimulationParams params = paperParams(box);
+  params.reorderEvery = reorderEvery;
+  Simulation sim(params, std::move(p));
   sim.run(20);
   return sim;
 }

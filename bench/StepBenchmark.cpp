@@ -51,6 +51,16 @@ void BM_FullStep(benchmark::State& state) {
   state.counters["bytes_per_particle"] = bytesPerParticle(sim);
 }
 
+// The full step at N = 8000 with the Morton reorder at every k-th rebuild only; k = range(0).
+// Runs long enough (2000 steps) to cross several rebuilds.
+void BM_FullStepReorderEvery(benchmark::State& state) {
+  Simulation sim = bench::tiledFlow(1, 1, static_cast<int>(state.range(0)));
+  const std::int64_t steps = 2000;
+  for (auto _ : state)
+    sim.run(steps);
+  setCounters(state, sim, steps);
+}
+
 void BM_PairKernel(benchmark::State& state) {
   Simulation sim = bench::tiledFlow(1, 1);
   ContactHistory history = sim.history();
@@ -139,6 +149,13 @@ BENCHMARK(BM_FullStep)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(3);
+BENCHMARK(BM_FullStepReorderEvery)
+    ->Arg(1)
+    ->Arg(4)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 BENCHMARK(BM_PairKernel)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ContactForces)
     ->ArgName("coloured0_atomic1_private2_gather3")

@@ -151,3 +151,40 @@ TEST(NeighbourList, ColouringDependsOnlyOnThePairSet) {
   for (std::size_t k = 0; k < l.size(); ++k)
     ASSERT_EQ(l.i[order[from[k]]], shuffled.i[k]);
 }
+
+TEST(NeighbourList, ReorderingEveryFourthRebuildFollowsTheSameTrajectory) {
+  // Between reorders the cell list indexes slots instead of moving particles; the physics must
+  // not notice (only the summation order differs, so agreement is to round-off).
+  const Simulation& pile = test::densePile();
+  SimulationParams every4 = pile.params();
+  every4.reorderEvery = 4;
+  Simulation a(pile.params(), pile.particles());
+  Simulation b(every4, pile.particles());
+  const auto rebuilds0 = b.rebuildCount();
+  std::vector<std::int32_t> idsAtRebuild = b.particles().id;
+  std::int64_t seen = b.rebuildCount(), unchangedOrders = 0, changedOrders = 0;
+  for (int k = 0; k < 1500; ++k) {
+    a.step();
+    b.step();
+    if (b.rebuildCount() != seen) {
+      const bool reordered = (b.rebuildCount() - 1) % 4 == 0;
+      const bool same = b.particles().id == idsAtRebuild;
+      EXPECT_EQ(same, !reordered) << "rebuild " << b.rebuildCount();
+      unchangedOrders += same;
+      changedOrders += !same;
+      idsAtRebuild = b.particles().id;
+      seen = b.rebuildCount();
+    }
+  }
+  EXPECT_GT(b.rebuildCount() - rebuilds0, 4);
+  EXPECT_GT(unchangedOrders, 0);
+  EXPECT_GT(changedOrders, 0);
+  EXPECT_EQ(engineContacts(a), engineContacts(b));
+  double worst = 0;
+  for (std::size_t k = 0; k < a.particles().size(); ++k) {
+    const std::size_t r = test::slotOfId(b.particles(), a.particles().id[k]);
+    worst = std::max({worst, std::fabs(a.particles().z[k] - b.particles().z[r]),
+                      std::fabs(a.params().box.wrapDx(a.particles().x[k] - b.particles().x[r]))});
+  }
+  EXPECT_LT(worst, 1e-10);
+}

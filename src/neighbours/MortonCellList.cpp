@@ -32,7 +32,7 @@ void MortonCellList::cellOf(double x, double y, double z, int& cx, int& cy, int&
   cz = std::clamp(static_cast<int>((z - zlo_) / wz_), 0, nz_ - 1);
 }
 
-void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
+void MortonCellList::setGeometry(ParticleStore& store, const PeriodicBox& box, double minCell) {
   const std::size_t n = store.size();
   nx_ = static_cast<int>(std::floor(box.lx / minCell));
   ny_ = static_cast<int>(std::floor(box.ly / minCell));
@@ -59,11 +59,38 @@ void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, do
     throw std::runtime_error(
         fmt::format("simulation blew up: particles span {:.3g} d in z", height));
   nz_ = static_cast<int>(height / wz_) + 1;
-
-  std::vector<std::uint64_t> code(n);
   for (std::size_t k = 0; k < n; ++k) {
     store.x[k] = box.foldX(store.x[k]);
     store.y[k] = box.foldY(store.y[k]);
+  }
+}
+
+void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double minCell) {
+  setGeometry(store, box, minCell);
+  const std::size_t n = store.size();
+  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_ * nz_;
+  std::vector<std::uint32_t> cellOfSlot(n);
+  count_.assign(cells, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    int cx, cy, cz;
+    cellOf(store.x[k], store.y[k], store.z[k], cx, cy, cz);
+    cellOfSlot[k] = static_cast<std::uint32_t>(linear(cx, cy, cz));
+    ++count_[cellOfSlot[k]];
+  }
+  first_.assign(cells, 0);
+  for (std::size_t c = 1; c < cells; ++c)
+    first_[c] = first_[c - 1] + count_[c - 1];
+  std::vector<std::uint32_t> fill(first_);
+  slots_.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    slots_[fill[cellOfSlot[k]]++] = static_cast<std::uint32_t>(k);
+}
+
+void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
+  setGeometry(store, box, minCell);
+  const std::size_t n = store.size();
+  std::vector<std::uint64_t> code(n);
+  for (std::size_t k = 0; k < n; ++k) {
     int cx, cy, cz;
     cellOf(store.x[k], store.y[k], store.z[k], cx, cy, cz);
     code[k] = mortonCode(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy),
@@ -88,6 +115,9 @@ void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, do
     first_[c] = static_cast<std::uint32_t>(k);
     ++count_[c];
   }
+  slots_.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    slots_[k] = static_cast<std::uint32_t>(k);
 }
 
 } // namespace chute

@@ -1,4 +1,5 @@
-// Cell list whose cells are the particle array itself, sorted along a Morton (Z-order) curve.
+// Cell list whose cells are the particle array itself, sorted along a Morton (Z-order) curve
+// (or, between reorders, an index of slots per cell).
 #pragma once
 
 #include <cstdint>
@@ -17,15 +18,20 @@ public:
   // Folds positions into the box, sorts the store by (Morton code of the cell, id), and records
   // the slot range of every cell. Cells are at least minCell wide in every direction.
   void sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell);
+  // The same binning without moving particles (for rebuilds between reorders): folds positions
+  // and lists each cell's slots, ascending.
+  void bin(ParticleStore& store, const PeriodicBox& box, double minCell);
 
   int nx() const { return nx_; }
   int ny() const { return ny_; }
   int nz() const { return nz_; }
+  // The slots of cell (cx, cy, cz) are slot(m) for m in [begin, end).
   std::uint32_t begin(int cx, int cy, int cz) const { return first_[linear(cx, cy, cz)]; }
   std::uint32_t end(int cx, int cy, int cz) const {
     const std::size_t c = linear(cx, cy, cz);
     return first_[c] + count_[c];
   }
+  std::uint32_t slot(std::uint32_t m) const { return slots_[m]; }
   void cellOf(double x, double y, double z, int& cx, int& cy, int& cz) const;
   // The permutation of the last sort: new slot k held old slot order()[k].
   const std::vector<std::uint32_t>& order() const { return order_; }
@@ -44,6 +50,8 @@ private:
   // follow the Morton curve, so the ranges are contiguous but not in row-major order.
   std::vector<std::uint32_t> first_, count_;
   std::vector<std::uint32_t> order_;
+  std::vector<std::uint32_t> slots_; // identity after sortAndBin
+  void setGeometry(ParticleStore& store, const PeriodicBox& box, double minCell);
 };
 
 } // namespace chute

@@ -43,10 +43,9 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
           const int yy = (cy + dy + cells.ny()) % cells.ny();
           for (int dx = -1; dx <= 1; ++dx) {
             const int xx = (cx + dx + cells.nx()) % cells.nx();
-            for (std::uint32_t b = std::max<std::uint32_t>(cells.begin(xx, yy, zz),
-                                                           static_cast<std::uint32_t>(a + 1));
-                 b < cells.end(xx, yy, zz); ++b) {
-              if (!aMobile && store.invMass[b] == 0.0)
+            for (std::uint32_t m = cells.begin(xx, yy, zz); m < cells.end(xx, yy, zz); ++m) {
+              const std::uint32_t b = cells.slot(m);
+              if (b <= a || (!aMobile && store.invMass[b] == 0.0))
                 continue;
               const double ddx = box.wrapDx(store.x[a] - store.x[b]);
               const double ddy = box.wrapDy(store.y[a] - store.y[b]);

@@ -1,6 +1,7 @@
 // Step loop: half kick + drift, neighbour check, contact forces and gravity, half kick.
 #include "sim/Simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -93,7 +94,11 @@ bool Simulation::movedTooFar() const {
 
 void Simulation::rebuild() {
   carry_.collect(list_, history_, store_);
-  cells_.sortAndBin(store_, params_.box, kDiameter + params_.skin);
+  // The rebuild count comes back with a checkpoint, so a resumed run reorders on the same steps.
+  if (rebuilds_ % std::max(1, params_.reorderEvery) == 0)
+    cells_.sortAndBin(store_, params_.box, kDiameter + params_.skin);
+  else
+    cells_.bin(store_, params_.box, kDiameter + params_.skin);
   list_.build(store_, params_.box, cells_, kDiameter + params_.skin);
   carry_.apply(list_, store_, history_);
   x0_ = store_.x;
