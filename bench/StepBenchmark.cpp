@@ -73,6 +73,24 @@ void BM_PairKernel(benchmark::State& state) {
   setCounters(state, sim, 1);
 }
 
+// The contact kernel with the law in double (production) and in float (the mixed-precision study).
+void BM_ContactForcesPrecision(benchmark::State& state) {
+  const bool single = state.range(0) != 0;
+  Simulation sim = bench::tiledFlow(1, 1);
+  const ContactLaw law = ContactLaw::from(sim.params().contact, sim.params().dt).setupPass();
+  ParticleStore store = sim.particles();
+  ContactHistory history = sim.history();
+  PairForceArrays pairs;
+  for (auto _ : state) {
+    if (single)
+      computeContactForcesFloatLaw(law, store, sim.params().box, sim.pairs(), history, pairs);
+    else
+      computeContactForces(law, store, sim.params().box, sim.pairs(), history, pairs);
+    benchmark::DoNotOptimize(store.fx.data());
+  }
+  setCounters(state, sim, 1);
+}
+
 // The contact forces summed onto particles: the production kernel (coloured sum) and the
 // baselines it must beat, each the same evaluation followed by another way of summing.
 enum class Accumulation { Coloured, Atomic, ThreadPrivate, Gather };
@@ -160,6 +178,11 @@ BENCHMARK(BM_PairKernel)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ContactForces)
     ->ArgName("coloured0_atomic1_private2_gather3")
     ->DenseRange(0, 3)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_ContactForcesPrecision)
+    ->ArgName("float_law")
+    ->DenseRange(0, 1)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMicrosecond)->UseRealTime();

@@ -26,6 +26,7 @@ struct PairData {
   ContactLaw law;
 
   // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
+  template <class Real>
   [[gnu::always_inline]] ContactOutput evaluate(std::ptrdiff_t m, std::uint32_t& a,
                                                 std::uint32_t& b) const {
     const std::uint32_t k = active[m];
@@ -46,7 +47,7 @@ struct PairData {
     in.wjz = wz[b];
     in.meff = 1.0 / (im[a] + im[b]);
     ContactOutput o;
-    evaluateContact(law, in, sx[k], sy[k], sz[k], touch[k], plast[k], o);
+    evaluateContactAs<Real>(law, in, sx[k], sy[k], sz[k], touch[k], plast[k], o);
     ofx[k] = o.fx;
     ofy[k] = o.fy;
     ofz[k] = o.fz;
@@ -59,7 +60,7 @@ struct PairData {
 
 // Sum = true also adds every pair to its two particles, colour by colour (production);
 // false leaves store.f and store.t alone (for the benchmarks' accumulation baselines).
-template <bool Sum>
+template <bool Sum, class Real = double>
 void pairLoop(const ContactLaw& law, const ParticleStore& store, ParticleStore* sum,
               const PeriodicBox& box, const VerletList& list, ContactHistory& history,
               PairForceArrays& out) {
@@ -146,7 +147,7 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, ParticleStore* 
 #pragma omp for simd schedule(static)
         for (std::ptrdiff_t m = clo; m < chi; ++m) {
           std::uint32_t a, b;
-          const ContactOutput o = d.evaluate(m, a, b);
+          const ContactOutput o = d.template evaluate<Real>(m, a, b);
           fx[a] += o.fx;
           fy[a] += o.fy;
           fz[a] += o.fz;
@@ -167,7 +168,7 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, ParticleStore* 
 #pragma omp for simd schedule(static)
       for (std::ptrdiff_t m = 0; m < touchingPairs; ++m) {
         std::uint32_t a, b;
-        d.evaluate(m, a, b);
+        d.template evaluate<Real>(m, a, b);
       }
     }
   }
@@ -183,6 +184,13 @@ void computeContactForces(const ContactLaw& law, ParticleStore& store, const Per
   pairLoop<false>(law.setupPass(), store, nullptr, box, list, history, out);
 #endif
   pairLoop<true>(law, store, &store, box, list, history, out);
+}
+
+void computeContactForcesFloatLaw(const ContactLaw& law, ParticleStore& store,
+                                  const PeriodicBox& box, const VerletList& list,
+                                  ContactHistory& history, PairForceArrays& out) {
+  out.resize(list.size());
+  pairLoop<true, float>(law, store, &store, box, list, history, out);
 }
 
 void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,

@@ -33,6 +33,12 @@ struct PairForceArrays {
 void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& pairs);
 
+// The mixed-precision study: separations and all sums in double, the law itself in float
+// (8 SIMD lanes instead of 4). Benchmarked and tested for accuracy; not used by the program.
+void computeContactForcesFloatLaw(const ContactLaw& law, ParticleStore& store,
+                                  const PeriodicBox& box, const VerletList& list,
+                                  ContactHistory& history, PairForceArrays& pairs);
+
 // The same evaluation without the sum onto particles (store is only read), so that benchmarks
 // can time other ways of summing; the program does not use it.
 void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,

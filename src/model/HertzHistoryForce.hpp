@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "model/ContactParams.hpp"
 #include "model/Units.hpp"
@@ -51,64 +52,84 @@ struct ContactLaw {
 // branches on data so that it inlines into a vectorised loop over pairs; the operation order
 // follows LAMMPS pair gran/hertz/history so that the two codes agree to round-off.
 // touching/plastic are written as 0 or 1. Reads: in, law. Writes: out, s*, touching, plastic.
-[[gnu::always_inline]] inline void evaluateContact(const ContactLaw& law, const ContactInput& in, double& sx, double& sy,
-                            double& sz, double& touching, double& plastic, ContactOutput& out) {
-  const double rsq = in.dx * in.dx + in.dy * in.dy + in.dz * in.dz;
-  const double contact = rsq < kDiameter * kDiameter ? 1.0 : 0.0;
+// Real = float is the mixed-precision variant (separations are formed in double by the caller,
+// the law runs in float); it is benchmarked, not used by the program.
+template <class Real>
+[[gnu::always_inline]] inline void evaluateContactAs(const ContactLaw& law, const ContactInput& in,
+                                                     double& sx, double& sy, double& sz,
+                                                     double& touching, double& plastic,
+                                                     ContactOutput& out) {
+  const Real dx = static_cast<Real>(in.dx), dy = static_cast<Real>(in.dy),
+             dz = static_cast<Real>(in.dz);
+  const Real ivx = static_cast<Real>(in.vx), ivy = static_cast<Real>(in.vy),
+             ivz = static_cast<Real>(in.vz);
+  const Real wix = static_cast<Real>(in.wix), wiy = static_cast<Real>(in.wiy),
+             wiz = static_cast<Real>(in.wiz);
+  const Real wjx = static_cast<Real>(in.wjx), wjy = static_cast<Real>(in.wjy),
+             wjz = static_cast<Real>(in.wjz);
+  const Real meff = static_cast<Real>(in.meff);
+  const Real kn = static_cast<Real>(law.kn), kt = static_cast<Real>(law.kt);
+  const Real gammaN = static_cast<Real>(law.gammaN), gammaT = static_cast<Real>(law.gammaT);
+  const Real mu = static_cast<Real>(law.mu), dt = static_cast<Real>(law.dt);
+  const Real advance = static_cast<Real>(law.advance), ktInv = static_cast<Real>(law.ktInv);
+  const Real diameter = static_cast<Real>(kDiameter), radius = static_cast<Real>(kRadius);
+  const Real rsq = dx * dx + dy * dy + dz * dz;
+  const Real contact = rsq < diameter * diameter ? Real(1) : Real(0);
   // Everything is computed for every pair and masked by `contact`: no data-dependent branches
   // and no operation that could produce NaN for a non-touching pair.
-  const double r = std::sqrt(rsq);
-  const double rinv = 1.0 / r;
-  const double rsqinv = rinv * rinv;
+  const Real r = std::sqrt(rsq);
+  const Real rinv = Real(1) / r;
+  const Real rsqinv = rinv * rinv;
 
   // Normal part of the relative velocity of the centres.
-  const double vnnr = in.vx * in.dx + in.vy * in.dy + in.vz * in.dz;
-  const double vn1 = in.dx * vnnr * rsqinv;
-  const double vn2 = in.dy * vnnr * rsqinv;
-  const double vn3 = in.dz * vnnr * rsqinv;
-  const double vt1 = in.vx - vn1;
-  const double vt2 = in.vy - vn2;
-  const double vt3 = in.vz - vn3;
+  const Real vnnr = ivx * dx + ivy * dy + ivz * dz;
+  const Real vn1 = dx * vnnr * rsqinv;
+  const Real vn2 = dy * vnnr * rsqinv;
+  const Real vn3 = dz * vnnr * rsqinv;
+  const Real vt1 = ivx - vn1;
+  const Real vt2 = ivy - vn2;
+  const Real vt3 = ivz - vn3;
 
   // Rotational contribution to the surface velocity at the contact point.
-  const double wr1 = (kRadius * in.wix + kRadius * in.wjx) * rinv;
-  const double wr2 = (kRadius * in.wiy + kRadius * in.wjy) * rinv;
-  const double wr3 = (kRadius * in.wiz + kRadius * in.wjz) * rinv;
+  const Real wr1 = (radius * wix + radius * wjx) * rinv;
+  const Real wr2 = (radius * wiy + radius * wjy) * rinv;
+  const Real wr3 = (radius * wiz + radius * wjz) * rinv;
 
-  const double delta = std::max(kDiameter - r, 0.0);
-  const double damp = in.meff * law.gammaN * vnnr * rsqinv;
-  const double poly = law.hertz > 0.0 ? std::sqrt(delta / kDiameter) : 1.0;
-  const double ccel = (law.kn * delta * rinv - damp) * poly; // F_n = ccel * r_ij
+  const Real delta = std::max(diameter - r, Real(0));
+  const Real damp = meff * gammaN * vnnr * rsqinv;
+  const Real poly = law.hertz > 0.0 ? std::sqrt(delta / diameter) : Real(1);
+  const Real ccel = (kn * delta * rinv - damp) * poly; // F_n = ccel * r_ij
 
-  const double vtr1 = vt1 - (in.dz * wr2 - in.dy * wr3);
-  const double vtr2 = vt2 - (in.dx * wr3 - in.dz * wr1);
-  const double vtr3 = vt3 - (in.dy * wr1 - in.dx * wr2);
+  const Real vtr1 = vt1 - (dz * wr2 - dy * wr3);
+  const Real vtr2 = vt2 - (dx * wr3 - dz * wr1);
+  const Real vtr3 = vt3 - (dy * wr1 - dx * wr2);
 
   // Integrate the elastic tangential displacement, then project it back into the tangent
   // plane (the rigid-body rotation of the contact).
-  const double step = law.advance * law.dt;
-  double s1 = contact * (sx + vtr1 * step);
-  double s2 = contact * (sy + vtr2 * step);
-  double s3 = contact * (sz + vtr3 * step);
-  const double shrmag = std::sqrt(s1 * s1 + s2 * s2 + s3 * s3);
-  const double rsht = law.advance * (s1 * in.dx + s2 * in.dy + s3 * in.dz) * rsqinv;
-  s1 -= rsht * in.dx;
-  s2 -= rsht * in.dy;
-  s3 -= rsht * in.dz;
+  const Real step = advance * dt;
+  Real s1 = contact * (static_cast<Real>(sx) + vtr1 * step);
+  Real s2 = contact * (static_cast<Real>(sy) + vtr2 * step);
+  Real s3 = contact * (static_cast<Real>(sz) + vtr3 * step);
+  const Real shrmag = std::sqrt(s1 * s1 + s2 * s2 + s3 * s3);
+  const Real rsht = advance * (s1 * dx + s2 * dy + s3 * dz) * rsqinv;
+  s1 -= rsht * dx;
+  s2 -= rsht * dy;
+  s3 -= rsht * dz;
 
-  const double gt = in.meff * law.gammaT;
-  double fs1 = -poly * (law.kt * s1 + gt * vtr1);
-  double fs2 = -poly * (law.kt * s2 + gt * vtr2);
-  double fs3 = -poly * (law.kt * s3 + gt * vtr3);
+  const Real gt = meff * gammaT;
+  Real fs1 = -poly * (kt * s1 + gt * vtr1);
+  Real fs2 = -poly * (kt * s2 + gt * vtr2);
+  Real fs3 = -poly * (kt * s3 + gt * vtr3);
 
   // Coulomb criterion |F_t| <= mu |F_n|: rescale the spring so that the force sits on the limit.
-  const double fs = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
-  const double fnLimit = law.mu * std::fabs(ccel * r);
-  const double slip = ((fs > fnLimit) & (contact > 0.0)) ? 1.0 : 0.0;
-  const double ratio = fnLimit / std::max(fs, 1e-300); // used only where fs > fnLimit >= 0
-  const double scale = slip > 0.0 ? (shrmag != 0.0 ? ratio : 0.0) : 1.0;
-  const double gtOverKt = gt * law.ktInv;
-  const bool respring = (slip > 0.0) & (shrmag != 0.0);
+  const Real fs = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
+  const Real fnLimit = mu * std::fabs(ccel * r);
+  const Real slip = ((fs > fnLimit) & (contact > Real(0))) ? Real(1) : Real(0);
+  // Used only where fs > fnLimit >= 0.
+  const Real ratio = fnLimit / std::max(fs, std::numeric_limits<Real>::min());
+  const Real scale = slip > Real(0) ? (shrmag != Real(0) ? ratio : Real(0)) : Real(1);
+  const Real gtOverKt = gt * ktInv;
+  const bool respring = (slip > Real(0)) & (shrmag != Real(0));
   s1 = respring ? scale * (s1 + gtOverKt * vtr1) - gtOverKt * vtr1 : s1;
   s2 = respring ? scale * (s2 + gtOverKt * vtr2) - gtOverKt * vtr2 : s2;
   s3 = respring ? scale * (s3 + gtOverKt * vtr3) - gtOverKt * vtr3 : s3;
@@ -116,22 +137,27 @@ struct ContactLaw {
   fs2 *= scale;
   fs3 *= scale;
 
-  const bool write = law.advance > 0.0;
+  const bool write = advance > 0.0;
   sx = write ? s1 : sx;
   sy = write ? s2 : sy;
   sz = write ? s3 : sz;
   touching = write ? contact : touching;
   plastic = write ? slip : plastic;
 
-  out.fx = contact * (in.dx * ccel + fs1);
-  out.fy = contact * (in.dy * ccel + fs2);
-  out.fz = contact * (in.dz * ccel + fs3);
-  const double tor1 = rinv * (in.dy * fs3 - in.dz * fs2);
-  const double tor2 = rinv * (in.dz * fs1 - in.dx * fs3);
-  const double tor3 = rinv * (in.dx * fs2 - in.dy * fs1);
-  out.tx = -contact * kRadius * tor1;
-  out.ty = -contact * kRadius * tor2;
-  out.tz = -contact * kRadius * tor3;
+  out.fx = contact * (dx * ccel + fs1);
+  out.fy = contact * (dy * ccel + fs2);
+  out.fz = contact * (dz * ccel + fs3);
+  const Real tor1 = rinv * (dy * fs3 - dz * fs2);
+  const Real tor2 = rinv * (dz * fs1 - dx * fs3);
+  const Real tor3 = rinv * (dx * fs2 - dy * fs1);
+  out.tx = -contact * radius * tor1;
+  out.ty = -contact * radius * tor2;
+  out.tz = -contact * radius * tor3;
+}
+
+[[gnu::always_inline]] inline void evaluateContact(const ContactLaw& law, const ContactInput& in, double& sx, double& sy,
+                            double& sz, double& touching, double& plastic, ContactOutput& out) {
+  evaluateContactAs<double>(law, in, sx, sy, sz, touching, plastic, out);
 }
 
 } // namespace chute
