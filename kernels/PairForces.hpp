@@ -15,12 +15,13 @@ namespace chute {
 // Force on i[k] and torque on each member of pair k, one entry per Verlet pair; meaningful only
 // for the touching pairs (those listed in active).
 struct PairForceArrays {
-  std::vector<double> fx, fy, fz, tx, ty, tz;
+  AlignedVector<double> fx, fy, fz, tx, ty, tz;
   // Scratch kept between steps so the hot path allocates nothing: the touching pairs of the last
   // evaluation, each thread block's candidates, and the blocks' offsets in the compact list.
   // The touching pairs are active[0 .. touchingPairs), ascending, and those of colour c start at
   // active[colourActiveBegin[c]].
-  std::vector<std::uint32_t> active, candidates, flag, threadOffsets, colourActiveBegin;
+  AlignedVector<std::uint32_t> active, candidates, flag;
+  std::vector<std::uint32_t> threadOffsets, colourActiveBegin;
   std::size_t touchingPairs = 0;
   void resize(std::size_t pairs);
 };

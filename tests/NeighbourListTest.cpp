@@ -161,7 +161,7 @@ TEST(NeighbourList, ReorderingEveryFourthRebuildFollowsTheSameTrajectory) {
   Simulation a(pile.params(), pile.particles());
   Simulation b(every4, pile.particles());
   const auto rebuilds0 = b.rebuildCount();
-  std::vector<std::int32_t> idsAtRebuild = b.particles().id;
+  auto idsAtRebuild = b.particles().id;
   std::int64_t seen = b.rebuildCount(), unchangedOrders = 0, changedOrders = 0;
   for (int k = 0; k < 1500; ++k) {
     a.step();

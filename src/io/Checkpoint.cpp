@@ -32,7 +32,7 @@ public:
     pod<std::uint64_t>(s.size());
     buf_ += s;
   }
-  template <class T> void column(const std::vector<T>& v) {
+  template <class T, class A> void column(const std::vector<T, A>& v) {
     pod<std::uint64_t>(v.size());
     buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
@@ -59,7 +59,7 @@ public:
     at_ += n;
     return s;
   }
-  template <class T> void column(std::vector<T>& v, std::uint64_t expected) {
+  template <class T, class A> void column(std::vector<T, A>& v, std::uint64_t expected) {
     const auto n = pod<std::uint64_t>();
     if (n != expected)
       throw std::runtime_error(fmt::format("{}: corrupt checkpoint: a column has {} entries, expected {}", path_, n, expected));
@@ -100,7 +100,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
   w.pod(s.thetaDeg);
   w.pod(s.globalDamping);
   w.pod<std::uint64_t>(s.particles.size());
-  eachColumn(s.particles, [&](const std::vector<double>& col) { w.column(col); });
+  eachColumn(s.particles, [&](const auto& col) { w.column(col); });
   w.column(s.particles.id);
   w.column(s.particles.type);
   w.column(s.x0);
@@ -155,7 +155,7 @@ Checkpoint readCheckpoint(const std::string& path) {
   s.thetaDeg = r.pod<double>();
   s.globalDamping = r.pod<double>();
   const auto particles = r.pod<std::uint64_t>();
-  eachColumn(s.particles, [&](std::vector<double>& col) { r.column(col, particles); });
+  eachColumn(s.particles, [&](auto& col) { r.column(col, particles); });
   r.column(s.particles.id, particles);
   r.column(s.particles.type, particles);
   r.column(s.x0, particles);

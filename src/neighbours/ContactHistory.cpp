@@ -21,7 +21,7 @@ void ContactHistory::resize(std::size_t pairs) {
 
 void ContactHistory::reorder(const std::vector<std::uint32_t>& from) {
   for (auto* c : {&sx, &sy, &sz, &touching, &plastic}) {
-    std::vector<double> moved(from.size());
+    AlignedVector<double> moved(from.size());
     for (std::size_t k = 0; k < from.size(); ++k)
       moved[k] = (*c)[from[k]];
     c->swap(moved);

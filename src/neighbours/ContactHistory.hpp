@@ -11,9 +11,9 @@
 namespace chute {
 
 struct ContactHistory {
-  std::vector<double> sx, sy, sz; // Delta s_t of pair k, oriented as for the force on i[k]
-  std::vector<double> touching;   // 1 while the spheres overlap, else 0
-  std::vector<double> plastic;    // 1 while the contact sits on the Coulomb limit, else 0
+  AlignedVector<double> sx, sy, sz; // Delta s_t of pair k, oriented as for the force on i[k]
+  AlignedVector<double> touching;   // 1 while the spheres overlap, else 0
+  AlignedVector<double> plastic;    // 1 while the contact sits on the Coulomb limit, else 0
 
   void resize(std::size_t pairs);
   // Entry k becomes old entry from[k] (after the list was reordered the same way).

@@ -126,7 +126,7 @@ std::vector<std::uint32_t> VerletList::colour(std::size_t n) {
   std::vector<std::uint32_t> sorted(pairs);
   for (std::size_t m = 0; m < pairs; ++m)
     sorted[fill[colourOf[from[m]]]++] = from[m];
-  std::vector<std::uint32_t> ni(pairs), nj(pairs);
+  AlignedVector<std::uint32_t> ni(pairs), nj(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
     ni[k] = i[sorted[k]];
     nj[k] = j[sorted[k]];

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "neighbours/MortonCellList.hpp"
+#include "particles/AlignedVector.hpp"
 #include "particles/ParticleStore.hpp"
 #include "particles/PeriodicBox.hpp"
 
@@ -14,7 +15,7 @@ namespace chute {
 struct VerletList {
   // Pair k joins slots i[k] < j[k]. Bed-bed pairs are left out: frozen spheres exert nothing on
   // each other that matters.
-  std::vector<std::uint32_t> i, j;
+  AlignedVector<std::uint32_t> i, j;
   // Colour c is pairs [colourBegin[c], colourBegin[c+1]), sorted by i then j; within a colour
   // every slot occurs at most once.
   std::vector<std::uint32_t> colourBegin;

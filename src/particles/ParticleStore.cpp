@@ -8,8 +8,7 @@
 namespace chute {
 
 namespace {
-template <class T> void applyOrder(std::vector<T>& col, const std::vector<std::uint32_t>& order,
-                                   std::vector<T>& scratch) {
+template <class V> void applyOrder(V& col, const std::vector<std::uint32_t>& order, V& scratch) {
   scratch.resize(col.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     scratch[k] = col[order[k]];
@@ -41,10 +40,10 @@ void ParticleStore::add(std::int32_t pid, ParticleType t, double px, double py, 
 }
 
 void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
-  std::vector<double> scratch;
+  AlignedVector<double> scratch;
   for (auto* c : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &invMass})
     applyOrder(*c, order, scratch);
-  std::vector<std::int32_t> si;
+  AlignedVector<std::int32_t> si;
   applyOrder(id, order, si);
   std::vector<ParticleType> st;
   applyOrder(type, order, st);

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "particles/AlignedVector.hpp"
+
 namespace chute {
 
 enum class ParticleType : std::uint8_t { Mobile = 1, Bed = 2 }; // LAMMPS atom types
@@ -12,13 +14,13 @@ enum class ParticleType : std::uint8_t { Mobile = 1, Bed = 2 }; // LAMMPS atom t
 // never does. Frozen bed spheres carry invMass = 0, which makes them infinitely heavy in the
 // contact law and immobile in the integrator without a branch.
 struct ParticleStore {
-  std::vector<double> x, y, z;
-  std::vector<double> vx, vy, vz;
-  std::vector<double> wx, wy, wz; // angular velocity
-  std::vector<double> fx, fy, fz;
-  std::vector<double> tx, ty, tz; // torque
-  std::vector<double> invMass;
-  std::vector<std::int32_t> id;
+  AlignedVector<double> x, y, z;
+  AlignedVector<double> vx, vy, vz;
+  AlignedVector<double> wx, wy, wz; // angular velocity
+  AlignedVector<double> fx, fy, fz;
+  AlignedVector<double> tx, ty, tz; // torque
+  AlignedVector<double> invMass;
+  AlignedVector<std::int32_t> id;
   std::vector<ParticleType> type;
 
   std::size_t size() const { return id.size(); }

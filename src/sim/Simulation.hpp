@@ -17,7 +17,7 @@ struct SimulationState {
   ParticleStore particles;            // including the forces of the last step
   VerletList list;                    // pairs i, j (the per-particle indices are rebuilt)
   ContactHistory history;             // parallel to list
-  std::vector<double> x0, y0, z0;     // positions at the last rebuild
+  AlignedVector<double> x0, y0, z0;   // positions at the last rebuild
   std::int64_t step = 0;
   std::int64_t rebuilds = 0;
   double thetaDeg = 0;
@@ -70,7 +70,7 @@ private:
   ContactHistory history_;
   PairForceArrays pairForces_;
   HistoryCarry carry_;
-  std::vector<double> x0_, y0_, z0_; // positions at the last rebuild
+  AlignedVector<double> x0_, y0_, z0_; // positions at the last rebuild
   std::int64_t step_ = 0;
   std::int64_t rebuilds_ = 0;
 };
