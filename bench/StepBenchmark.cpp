@@ -33,7 +33,7 @@ double bytesPerParticle(const Simulation& sim) {
                                                         3 * sizeof(double) /* rebuild origin */);
   const auto& l = sim.pairs();
   const double list =
-      static_cast<double>(l.i.size() * 2 + l.colourBegin.size()) * sizeof(std::uint32_t);
+      static_cast<double>(l.i.size() * 2 + l.blockGroupBegin.size() + l.groupBegin.size() + l.crossBegin.size() + l.crossPairs.size()) * sizeof(std::uint32_t);
   const double history = static_cast<double>(sim.history().sx.size()) * 5 * sizeof(double);
   // Pair forces and torques, plus the compaction scratch (active and candidate pair indices).
   const double forces = static_cast<double>(sim.pairForces().fx.size()) *
@@ -130,7 +130,8 @@ void BM_ContactForces(benchmark::State& state) {
   if (worst > 1e-9)
     state.SkipWithError("accumulation variant disagrees with the coloured sum");
   setCounters(state, sim, 1);
-  state.counters["colours"] = static_cast<double>(sim.pairs().colours());
+  state.counters["cross_pair_fraction"] =
+      static_cast<double>(sim.pairs().crossPairs.size()) / static_cast<double>(sim.pairs().size());
 }
 
 void BM_NeighbourBuild(benchmark::State& state) {

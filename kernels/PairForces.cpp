@@ -85,8 +85,12 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, ParticleStore* 
   }
   const bool advance = law.advance > 0.0;
   std::vector<std::uint32_t>& offset = out.threadOffsets;
-  std::vector<std::uint32_t>& cb = out.colourActiveBegin;
-  const std::size_t colours = list.colours();
+  const std::uint32_t* bgb = list.blockGroupBegin.data();
+  const std::uint32_t* gb = list.groupBegin.data();
+  const std::uint32_t* xb = list.crossBegin.data();
+  const std::uint32_t* xp = list.crossPairs.data();
+  const std::ptrdiff_t blocks = static_cast<std::ptrdiff_t>(list.blocks());
+  const std::ptrdiff_t kBlock = static_cast<std::ptrdiff_t>(list.blockSlots);
 
   // Only about half the list pairs touch: a cheap vectorised pass settles the others and lists
   // the touching ones (in pair order, so the result is the same for any thread count), and the
@@ -96,11 +100,6 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, ParticleStore* 
     const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
 #pragma omp single
     offset.assign(static_cast<std::size_t>(nt) + 1, 0);
-    if constexpr (Sum) {
-#pragma omp for simd schedule(static) nowait
-      for (std::ptrdiff_t p = 0; p < n; ++p)
-        fx[p] = fy[p] = fz[p] = tx[p] = ty[p] = tz[p] = 0.0;
-    }
     const std::ptrdiff_t lo = pairs * tid / nt, hi = pairs * (tid + 1) / nt;
     // The test vectorises; a branch on it would mispredict on about half the pairs.
 #pragma omp simd
@@ -130,37 +129,66 @@ void pairLoop(const ContactLaw& law, const ParticleStore& store, ParticleStore* 
     const std::ptrdiff_t touchingPairs = offset[static_cast<std::size_t>(nt)];
 
     if constexpr (Sum) {
-#pragma omp single
-      {
-        out.touchingPairs = static_cast<std::size_t>(touchingPairs);
-        cb.resize(colours + 1);
-        for (std::size_t c = 0; c < colours; ++c)
-          cb[c] = static_cast<std::uint32_t>(
-              std::lower_bound(active, active + touchingPairs, list.colourBegin[c]) - active);
-        cb[colours] = static_cast<std::uint32_t>(touchingPairs);
-      }
-      // Within a colour no particle occurs twice, so the lanes and threads add to disjoint
-      // particles; the barrier closing each colour orders the colours. Every particle thus
-      // receives its pairs in colour order, whatever the thread count.
-      for (std::size_t c = 0; c < colours; ++c) {
-        const std::ptrdiff_t clo = cb[c], chi = cb[c + 1];
-#pragma omp for simd schedule(static)
-        for (std::ptrdiff_t m = clo; m < chi; ++m) {
-          std::uint32_t a, b;
-          const ContactOutput o = d.template evaluate<Real>(m, a, b);
-          fx[a] += o.fx;
-          fy[a] += o.fy;
-          fz[a] += o.fz;
-          fx[b] -= o.fx;
-          fy[b] -= o.fy;
-          fz[b] -= o.fz;
-          tx[a] += o.tx;
-          ty[a] += o.ty;
-          tz[a] += o.tz;
-          tx[b] += o.tx;
-          ty[b] += o.ty;
-          tz[b] += o.tz;
+#pragma omp single nowait
+      out.touchingPairs = static_cast<std::size_t>(touchingPairs);
+      // A thread that takes a block writes only that block's particles (dynamic scheduling
+      // cannot change any sum); inside a block the groups run in order, each as a SIMD loop
+      // whose lanes write disjoint particles.
+#pragma omp for schedule(dynamic, 1)
+      for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
+        const std::ptrdiff_t s0 = blk * kBlock, s1 = std::min(n, s0 + kBlock);
+#pragma omp simd
+        for (std::ptrdiff_t p = s0; p < s1; ++p)
+          fx[p] = fy[p] = fz[p] = tx[p] = ty[p] = tz[p] = 0.0;
+        const std::uint32_t g0 = bgb[blk], g1 = bgb[blk + 1];
+        const std::uint32_t* const end = active + touchingPairs;
+        const std::uint32_t* at =
+            std::lower_bound(static_cast<const std::uint32_t*>(active), end, gb[g0]);
+        for (std::uint32_t g = g0; g < g1; ++g) {
+          const std::ptrdiff_t first = at - active;
+          at = std::lower_bound(at, end, gb[g + 1]);
+          const std::ptrdiff_t last = at - active;
+#pragma omp simd
+          for (std::ptrdiff_t m = first; m < last; ++m) {
+            std::uint32_t a, b;
+            const ContactOutput o = d.template evaluate<Real>(m, a, b);
+            fx[a] += o.fx;
+            fy[a] += o.fy;
+            fz[a] += o.fz;
+            tx[a] += o.tx;
+            ty[a] += o.ty;
+            tz[a] += o.tz;
+            if (b < s1) {
+              fx[b] -= o.fx;
+              fy[b] -= o.fy;
+              fz[b] -= o.fz;
+              tx[b] += o.tx;
+              ty[b] += o.ty;
+              tz[b] += o.tz;
+            }
+          }
         }
+      }
+      // The second members of cross pairs gather their share, in ascending pair order.
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t p = 0; p < n; ++p) {
+        double gfx = 0, gfy = 0, gfz = 0, gtx = 0, gty = 0, gtz = 0;
+        for (std::uint32_t q = xb[p]; q < xb[p + 1]; ++q) {
+          const std::uint32_t k = xp[q];
+          const bool on = flag[k] != 0; // force entries of pairs that do not touch are stale
+          gfx -= on ? d.ofx[k] : 0.0;
+          gfy -= on ? d.ofy[k] : 0.0;
+          gfz -= on ? d.ofz[k] : 0.0;
+          gtx += on ? d.otx[k] : 0.0;
+          gty += on ? d.oty[k] : 0.0;
+          gtz += on ? d.otz[k] : 0.0;
+        }
+        fx[p] += gfx;
+        fy[p] += gfy;
+        fz[p] += gfz;
+        tx[p] += gtx;
+        ty[p] += gty;
+        tz[p] += gtz;
       }
     } else {
 #pragma omp single nowait

@@ -18,19 +18,18 @@ struct PairForceArrays {
   AlignedVector<double> fx, fy, fz, tx, ty, tz;
   // Scratch kept between steps so the hot path allocates nothing: the touching pairs of the last
   // evaluation, each thread block's candidates, and the blocks' offsets in the compact list.
-  // The touching pairs are active[0 .. touchingPairs), ascending, and those of colour c start at
-  // active[colourActiveBegin[c]].
+  // The touching pairs are active[0 .. touchingPairs), ascending.
   AlignedVector<std::uint32_t> active, candidates, flag;
-  std::vector<std::uint32_t> threadOffsets, colourActiveBegin;
+  std::vector<std::uint32_t> threadOffsets;
   std::size_t touchingPairs = 0;
   void resize(std::size_t pairs);
 };
 
 // The contact forces of a step: evaluates the law for every pair, advances its history, stores
 // each touching pair's force in `pairs`, and overwrites store.f and store.t with their sums.
-// The sum runs colour by colour: within a colour no slot occurs twice, so threads and SIMD lanes
-// add to disjoint particles without atomics, and each particle adds its pairs in colour order,
-// the same for any thread count.
+// The sum follows the list's coloured blocks and groups (see VerletList): threads and SIMD lanes
+// add to disjoint particles without atomics, and each particle adds its pairs in an order fixed
+// by the list, the same for any thread count.
 void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& pairs);
 

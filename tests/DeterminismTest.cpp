@@ -60,6 +60,7 @@ TEST(Determinism, StateAfter2000StepsIsBitwiseIdenticalForEveryThreadCount) {
   }
   omp_set_num_threads(saved);
   EXPECT_GT(rebuilds, 3) << "the run must cross neighbour rebuilds and reorders";
+  EXPECT_GE(test::densePile().pairs().blocks(), 4u) << "the sum must be shared between blocks";
   for (std::size_t k = 1; k < hashes.size(); ++k)
     EXPECT_EQ(hashes[k], hashes[0]) << "thread count index " << k;
 }
@@ -68,7 +69,10 @@ TEST(Determinism, TheHashSeesASingleBitOfDifference) {
   Simulation a(test::densePile().params(), test::densePile().particles());
   Simulation b(test::densePile().params(), test::densePile().particles());
   auto& q = b.mutableParticles();
-  q.vx[7] = std::nextafter(q.vx[7], 1e9);
+  std::size_t slot = 0; // a mobile sphere: the bed's velocities are not state
+  while (!q.isMobile(slot))
+    ++slot;
+  q.vx[slot] = std::nextafter(q.vx[slot], 1e9);
   a.run(200);
   b.run(200);
   EXPECT_NE(stateHash(a), stateHash(b));

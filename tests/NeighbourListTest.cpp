@@ -107,28 +107,47 @@ TEST(NeighbourList, MortonCodeInterleavesBits) {
   EXPECT_EQ(MortonCellList::mortonCode(2, 2, 2), 56u);
 }
 
-TEST(NeighbourList, NoSlotOccursTwiceInAColourAndColoursAreFew) {
+TEST(NeighbourList, BlocksOwnTheirPairsGroupsRepeatNoSlotAndCrossPairsAreIndexed) {
   const Simulation& sim = test::densePile();
   const VerletList& l = sim.pairs();
   const std::size_t n = sim.particles().size();
-  ASSERT_GT(l.colours(), 1u);
-  ASSERT_EQ(l.colourBegin.back(), l.size());
+  const std::size_t S = l.blockSlots;
+  ASSERT_EQ(S, VerletList::blockSlotsFor(n));
+  ASSERT_EQ(l.blocks(), (n + S - 1) / S);
+  ASSERT_EQ(l.groupBegin.back(), l.size());
+  ASSERT_EQ(l.blockGroupBegin.back() + 1, l.groupBegin.size());
   std::vector<std::size_t> degree(n, 0);
   for (std::size_t k = 0; k < l.size(); ++k)
     ++degree[l.i[k]], ++degree[l.j[k]];
   const std::size_t maxDegree = *std::max_element(degree.begin(), degree.end());
-  // Greedy colouring never needs more than 2 maxDegree - 1 colours, and never fewer than maxDegree.
-  EXPECT_LE(l.colours(), 2 * maxDegree - 1);
-  EXPECT_GE(l.colours(), maxDegree);
-  for (std::size_t c = 0; c < l.colours(); ++c) {
-    std::vector<char> seen(n, 0);
-    ASSERT_LT(l.colourBegin[c], l.colourBegin[c + 1]) << "colour " << c << " is empty";
-    for (std::size_t k = l.colourBegin[c]; k < l.colourBegin[c + 1]; ++k) {
-      ASSERT_FALSE(seen[l.i[k]]) << "slot " << l.i[k] << " twice in colour " << c;
-      ASSERT_FALSE(seen[l.j[k]]) << "slot " << l.j[k] << " twice in colour " << c;
-      seen[l.i[k]] = seen[l.j[k]] = 1;
+  std::vector<std::vector<std::uint32_t>> cross(n);
+  for (std::size_t b = 0; b < l.blocks(); ++b) {
+    // Greedy edge colouring never needs more than 2 maxDegree - 1 groups.
+    EXPECT_LE(l.blockGroupBegin[b + 1] - l.blockGroupBegin[b], 2 * maxDegree - 1);
+    for (std::size_t g = l.blockGroupBegin[b]; g < l.blockGroupBegin[b + 1]; ++g) {
+      ASSERT_LT(l.groupBegin[g], l.groupBegin[g + 1]) << "group " << g << " is empty";
+      std::vector<char> seen(n, 0);
+      for (std::size_t k = l.groupBegin[g]; k < l.groupBegin[g + 1]; ++k) {
+        ASSERT_EQ(l.i[k] / S, b) << "pair " << k << " is not owned by its first member's block";
+        ASSERT_LT(l.i[k], l.j[k]);
+        for (const std::uint32_t p : {l.i[k], l.j[k]}) {
+          ASSERT_FALSE(seen[p]) << "slot " << p << " twice in group " << g;
+          seen[p] = 1;
+        }
+        if (l.j[k] / S != b)
+          cross[l.j[k]].push_back(static_cast<std::uint32_t>(k));
+      }
     }
   }
+  std::size_t crossPairs = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    const std::vector<std::uint32_t> listed(l.crossPairs.begin() + l.crossBegin[p],
+                                            l.crossPairs.begin() + l.crossBegin[p + 1]);
+    ASSERT_EQ(listed, cross[p]) << "cross pairs of slot " << p;
+    crossPairs += listed.size();
+  }
+  EXPECT_GE(l.blocks(), 4u) << "the test system must exercise several blocks";
+  EXPECT_GT(crossPairs, 0u);
 }
 
 TEST(NeighbourList, ColouringDependsOnlyOnThePairSet) {
@@ -147,7 +166,9 @@ TEST(NeighbourList, ColouringDependsOnlyOnThePairSet) {
   const std::vector<std::uint32_t> from = shuffled.colour(test::densePile().particles().size());
   EXPECT_EQ(shuffled.i, l.i);
   EXPECT_EQ(shuffled.j, l.j);
-  EXPECT_EQ(shuffled.colourBegin, l.colourBegin);
+  EXPECT_EQ(shuffled.blockGroupBegin, l.blockGroupBegin);
+  EXPECT_EQ(shuffled.groupBegin, l.groupBegin);
+  EXPECT_EQ(shuffled.crossPairs, l.crossPairs);
   for (std::size_t k = 0; k < l.size(); ++k)
     ASSERT_EQ(l.i[order[from[k]]], shuffled.i[k]);
 }

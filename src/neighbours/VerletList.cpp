@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <numeric>
+#include <stdexcept>
 
 #include <omp.h>
 
@@ -76,8 +77,27 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
   colour(n);
 }
 
+namespace {
+// The lowest colour not set in `forbidden` (words of 64 colours each), or -1 when all are.
+long lowestFree(const std::uint64_t* forbidden, std::size_t words) {
+  for (std::size_t w = 0; w < words; ++w)
+    if (~forbidden[w] != 0)
+      return static_cast<long>(w * 64 + static_cast<std::size_t>(std::countr_zero(~forbidden[w])));
+  return -1;
+}
+void setColour(std::uint64_t* bits, long c) {
+  bits[c / 64] |= std::uint64_t{1} << (c % 64);
+}
+} // namespace
+
+std::size_t VerletList::blockSlotsFor(std::size_t n) {
+  return std::clamp<std::size_t>(std::bit_ceil(std::max<std::size_t>(n / 16, 1)), 64, 512);
+}
+
 std::vector<std::uint32_t> VerletList::colour(std::size_t n) {
   const std::size_t pairs = i.size();
+  blockSlots = blockSlotsFor(n);
+  const std::size_t block = blockSlots;
   // Canonical order first: by (i, j), which is how build() leaves the pairs.
   std::vector<std::uint32_t> from(pairs);
   std::iota(from.begin(), from.end(), 0u);
@@ -87,8 +107,17 @@ std::vector<std::uint32_t> VerletList::colour(std::size_t n) {
   if (!std::is_sorted(from.begin(), from.end(), before))
     std::sort(from.begin(), from.end(), before);
 
-  // Greedy edge colouring: each pair takes the lowest colour free at both of its slots. A slot
-  // with d pairs blocks at most d - 1 colours, so 2 * maxDegree - 1 colours always suffice.
+  // Blocks: the pairs whose first member lies in one run of block slots, contiguous in
+  // canonical order. Slots are Morton-ordered, so a block is a compact blob of the pile.
+  const std::size_t blocks = (n + block - 1) / block;
+  std::vector<std::uint32_t> blockStart(blocks + 1, 0);
+  for (std::size_t m = 0; m < pairs; ++m)
+    ++blockStart[i[from[m]] / block + 1];
+  for (std::size_t b = 0; b < blocks; ++b)
+    blockStart[b + 1] += blockStart[b];
+
+  // Inside each block, greedy edge colouring: a pair takes the lowest colour free at both of its
+  // slots. A slot with d pairs blocks at most d - 1 colours, so 2 maxDegree - 1 always suffice.
   std::vector<std::uint32_t> degree(n, 0);
   for (std::size_t k = 0; k < pairs; ++k) {
     ++degree[i[k]];
@@ -97,35 +126,45 @@ std::vector<std::uint32_t> VerletList::colour(std::size_t n) {
   const std::uint32_t maxDegree = n ? *std::max_element(degree.begin(), degree.end()) : 0;
   const std::size_t words = std::max<std::size_t>(1, (2 * std::size_t{maxDegree} + 63) / 64);
   std::vector<std::uint64_t> taken(n * words, 0);
-  std::vector<std::uint32_t> colourOf(pairs);
-  std::uint32_t colours = 0;
-  for (std::size_t m = 0; m < pairs; ++m) {
-    const std::uint32_t k = from[m];
-    std::uint64_t* ta = &taken[i[k] * words];
-    std::uint64_t* tb = &taken[j[k] * words];
-    for (std::size_t w = 0; w < words; ++w) {
-      const std::uint64_t free = ~(ta[w] | tb[w]);
-      if (free == 0)
-        continue;
-      const int bit = std::countr_zero(free);
-      ta[w] |= std::uint64_t{1} << bit;
-      tb[w] |= std::uint64_t{1} << bit;
-      colourOf[k] = static_cast<std::uint32_t>(w * 64 + static_cast<std::size_t>(bit));
-      colours = std::max(colours, colourOf[k] + 1);
-      break;
+  std::vector<std::uint32_t> pairColour(pairs); // by canonical position
+  std::vector<std::uint32_t> blockGroups(blocks, 0);
+  std::vector<std::uint64_t> both(words);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    for (std::size_t m = blockStart[b]; m < blockStart[b + 1]; ++m) {
+      const std::uint32_t k = from[m];
+      for (std::size_t w = 0; w < words; ++w)
+        both[w] = taken[i[k] * words + w] | taken[j[k] * words + w];
+      const long c = lowestFree(both.data(), words);
+      setColour(&taken[i[k] * words], c);
+      setColour(&taken[j[k] * words], c);
+      pairColour[m] = static_cast<std::uint32_t>(c);
+      blockGroups[b] = std::max(blockGroups[b], static_cast<std::uint32_t>(c + 1));
     }
+    for (std::size_t m = blockStart[b]; m < blockStart[b + 1]; ++m) // reset for the next block
+      for (const std::uint32_t p : {i[from[m]], j[from[m]]})
+        std::fill_n(&taken[p * words], words, 0);
   }
 
-  // Stable counting sort by colour keeps the canonical order inside each colour.
-  colourBegin.assign(std::size_t{colours} + 1, 0);
-  for (std::size_t k = 0; k < pairs; ++k)
-    ++colourBegin[colourOf[k] + 1];
-  for (std::size_t c = 0; c < colours; ++c)
-    colourBegin[c + 1] += colourBegin[c];
-  std::vector<std::uint32_t> fill(colourBegin.begin(), colourBegin.end() - 1);
+  // Final order: block, pair colour, canonical. Every level is a stable bucket sort, so the
+  // result depends on the pair set alone.
   std::vector<std::uint32_t> sorted(pairs);
-  for (std::size_t m = 0; m < pairs; ++m)
-    sorted[fill[colourOf[from[m]]]++] = from[m];
+  groupBegin.assign(1, 0);
+  blockGroupBegin.assign(1, 0);
+  std::vector<std::uint32_t> count;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    count.assign(blockGroups[b] + 1, 0);
+    for (std::size_t m = blockStart[b]; m < blockStart[b + 1]; ++m)
+      ++count[pairColour[m] + 1];
+    for (std::size_t g = 0; g < blockGroups[b]; ++g)
+      count[g + 1] += count[g];
+    const std::size_t base = blockStart[b];
+    for (std::size_t g = 0; g < blockGroups[b]; ++g)
+      groupBegin.push_back(static_cast<std::uint32_t>(base + count[g + 1]));
+    for (std::size_t m = blockStart[b]; m < blockStart[b + 1]; ++m)
+      sorted[base + count[pairColour[m]]++] = from[m];
+    blockGroupBegin.push_back(static_cast<std::uint32_t>(groupBegin.size() - 1));
+  }
+
   AlignedVector<std::uint32_t> ni(pairs), nj(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
     ni[k] = i[sorted[k]];
@@ -133,6 +172,19 @@ std::vector<std::uint32_t> VerletList::colour(std::size_t n) {
   }
   i.swap(ni);
   j.swap(nj);
+
+  // Pairs reaching into another block, by their second member (ascending pair index).
+  crossBegin.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pairs; ++k)
+    if (i[k] / block != j[k] / block)
+      ++crossBegin[j[k] + 1];
+  for (std::size_t p = 0; p < n; ++p)
+    crossBegin[p + 1] += crossBegin[p];
+  crossPairs.resize(crossBegin[n]);
+  std::vector<std::uint32_t> fill(crossBegin.begin(), crossBegin.end() - 1);
+  for (std::size_t k = 0; k < pairs; ++k)
+    if (i[k] / block != j[k] / block)
+      crossPairs[fill[j[k]]++] = static_cast<std::uint32_t>(k);
   return sorted;
 }
 

@@ -1,5 +1,5 @@
-// Half Verlet list (each pair once) with a skin, stored as flat pair arrays sorted by colour: no
-// particle appears twice within a colour, so a colour's forces can be added without atomics.
+// Half Verlet list (each pair once) with a skin, stored as flat pair arrays in blocks and groups,
+// so that forces can be summed onto particles in parallel without atomics.
 #pragma once
 
 #include <cstdint>
@@ -16,12 +16,26 @@ struct VerletList {
   // Pair k joins slots i[k] < j[k]. Bed-bed pairs are left out: frozen spheres exert nothing on
   // each other that matters.
   AlignedVector<std::uint32_t> i, j;
-  // Colour c is pairs [colourBegin[c], colourBegin[c+1]), sorted by i then j; within a colour
-  // every slot occurs at most once.
-  std::vector<std::uint32_t> colourBegin;
+  // The layout of the atomic-free parallel sum. Block b is slots [b blockSlots, (b+1)
+  // blockSlots) and owns the pairs whose first member it holds; a thread that takes a block
+  // writes only that block's particles, so blocks run in parallel. Inside a block the pairs form
+  // groups (an edge colouring) in which no slot occurs twice, so a group's SIMD lanes write
+  // disjoint particles. A pair whose second member lies in a later block (a cross pair) leaves
+  // that member's share for a per-particle gather afterwards.
+  // Pairs are ordered by block, group, then (i, j):
+  //   block b holds groups [blockGroupBegin[b], blockGroupBegin[b+1]),
+  //   group g holds pairs  [groupBegin[g], groupBegin[g+1]);
+  //   the cross pairs whose second member is slot p are crossPairs[crossBegin[p] ..
+  //   crossBegin[p+1]), ascending.
+  // The block size depends on the number of slots alone (not on the thread count), so it fixes
+  // every summation order; Morton order makes a block a compact blob whose data stay in cache.
+  // Small systems get smaller blocks, so that there are at least 16 to share between threads.
+  static std::size_t blockSlotsFor(std::size_t n);
+  std::size_t blockSlots = 512;
+  std::vector<std::uint32_t> blockGroupBegin, groupBegin, crossBegin, crossPairs;
 
   std::size_t size() const { return i.size(); }
-  std::size_t colours() const { return colourBegin.empty() ? 0 : colourBegin.size() - 1; }
+  std::size_t blocks() const { return blockGroupBegin.empty() ? 0 : blockGroupBegin.size() - 1; }
 
   // Rebuilds from a freshly sorted cell list: every pair closer than cutoff (nearest image).
   // The result does not depend on the number of threads.
