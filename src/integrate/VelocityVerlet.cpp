@@ -6,35 +6,39 @@
 namespace chute {
 
 namespace {
+// Drift = true also moves the spheres, in the same pass over the columns.
+template <bool Drift>
 void kick(ParticleStore& s, double dt) {
   const double dtf = 0.5 * dt;
   const double rot = dtf * kMass / kInertia; // invMass * m / I = 1/I for mobile, 0 for bed
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
+  double *vx = s.vx.data(), *vy = s.vy.data(), *vz = s.vz.data();
+  double *wx = s.wx.data(), *wy = s.wy.data(), *wz = s.wz.data();
+  double *x = s.x.data(), *y = s.y.data(), *z = s.z.data();
+  const double *fx = s.fx.data(), *fy = s.fy.data(), *fz = s.fz.data();
+  const double *tx = s.tx.data(), *ty = s.ty.data(), *tz = s.tz.data();
+  const double* im = s.invMass.data();
 #pragma omp parallel for simd schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const double a = dtf * s.invMass[k];
-    const double b = rot * s.invMass[k];
-    s.vx[k] += a * s.fx[k];
-    s.vy[k] += a * s.fy[k];
-    s.vz[k] += a * s.fz[k];
-    s.wx[k] += b * s.tx[k];
-    s.wy[k] += b * s.ty[k];
-    s.wz[k] += b * s.tz[k];
+    const double a = dtf * im[k];
+    const double b = rot * im[k];
+    vx[k] += a * fx[k];
+    vy[k] += a * fy[k];
+    vz[k] += a * fz[k];
+    wx[k] += b * tx[k];
+    wy[k] += b * ty[k];
+    wz[k] += b * tz[k];
+    if constexpr (Drift) {
+      x[k] += dt * vx[k];
+      y[k] += dt * vy[k];
+      z[k] += dt * vz[k];
+    }
   }
 }
 } // namespace
 
-void verletFirstHalf(ParticleStore& s, double dt) {
-  kick(s, dt);
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for simd schedule(static)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    s.x[k] += dt * s.vx[k];
-    s.y[k] += dt * s.vy[k];
-    s.z[k] += dt * s.vz[k];
-  }
-}
+void verletFirstHalf(ParticleStore& s, double dt) { kick<true>(s, dt); }
 
-void verletSecondHalf(ParticleStore& s, double dt) { kick(s, dt); }
+void verletSecondHalf(ParticleStore& s, double dt) { kick<false>(s, dt); }
 
 } // namespace chute
