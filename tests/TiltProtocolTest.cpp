@@ -131,3 +131,20 @@ TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
     EXPECT_EQ(protocol.results().back().ke, plain.rows.back().ke);
   }
 }
+
+TEST(TiltProtocol, UsesItsStationaritySettings) {
+  // steady_blocks = 2 with a drift allowance nothing exceeds: steady after exactly two blocks
+  // (the default test would need five).
+  TiltProtocolParams p = quickParams();
+  p.minAngle = 10; // 24 deg only: the next angle, 8 deg, is below it
+  p.stationarity.blocks = 2;
+  p.stationarity.keDrift = 100;
+  p.stationarity.phiDrift = 1;
+  Simulation sim(test::densePile().params(), test::densePile().particles());
+  RecordingHost host;
+  TiltProtocol protocol(p, BulkRegion{1.0, 1.0});
+  protocol.run(sim, host);
+  ASSERT_EQ(host.rows.size(), 1u);
+  EXPECT_EQ(host.rows[0].state, AngleState::Flowing);
+  EXPECT_EQ(host.rows[0].tSteady, 2 * p.block);
+}

@@ -56,7 +56,8 @@ public:
 
 class TiltProtocol {
 public:
-  TiltProtocol(TiltProtocolParams p, BulkRegion bulk) : p_(std::move(p)), bulk_(bulk) {}
+  TiltProtocol(TiltProtocolParams p, BulkRegion bulk)
+      : p_(std::move(p)), bulk_(bulk), series_(p_.stationarity) {}
   // Runs to the end, or continues from a state written by an earlier maybeCheckpoint.
   void run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom = "");
   const std::vector<AngleResult>& results() const { return results_; }
