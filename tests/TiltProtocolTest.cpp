@@ -148,3 +148,41 @@ TEST(TiltProtocol, UsesItsStationaritySettings) {
   EXPECT_EQ(host.rows[0].state, AngleState::Flowing);
   EXPECT_EQ(host.rows[0].tSteady, 2 * p.block);
 }
+
+TEST(TiltProtocol, ABranchFromTheSourceStateRepeatsTheSerialSweepsNextAngle) {
+  TiltProtocolParams p = quickParams();
+  p.flowAngles = {24, 22};
+  p.minAngle = 22; // nothing below the list
+  p.stationarity.blocks = 2;
+  p.stationarity.keDrift = 100;
+  p.stationarity.phiDrift = 1;
+  // Serial: 24 then 22 in one protocol.
+  Simulation serial(test::densePile().params(), test::densePile().particles());
+  RecordingHost a;
+  TiltProtocol whole(p, BulkRegion{1.0, 1.0});
+  whole.run(serial, a);
+  ASSERT_EQ(a.rows.size(), 2u);
+  // Source stage: 24 only; then the 22 degree branch from its exported state.
+  Simulation source(test::densePile().params(), test::densePile().particles());
+  RecordingHost b;
+  TiltProtocol first(p, BulkRegion{1.0, 1.0});
+  first.stopAfter(0);
+  first.run(source, b);
+  ASSERT_EQ(first.results().size(), 1u);
+  Simulation branch(test::densePile().params(), source.exportState());
+  RecordingHost c;
+  TiltProtocol one(p, BulkRegion{1.0, 1.0});
+  one.startAt(1);
+  one.stopAfter(1);
+  EXPECT_EQ(one.angleAt(1), 22.0);
+  one.run(branch, c);
+  ASSERT_EQ(c.rows.size(), 1u);
+  EXPECT_EQ(c.rows[0].thetaDeg, 22.0);
+  EXPECT_EQ(c.rows[0].ke, a.rows[1].ke);
+  EXPECT_EQ(c.rows[0].phi, a.rows[1].phi);
+  EXPECT_EQ(branch.stepCount(), serial.stepCount());
+  for (std::size_t k = 0; k < serial.particles().size(); ++k) {
+    ASSERT_EQ(branch.particles().x[k], serial.particles().x[k]);
+    ASSERT_EQ(branch.particles().wy[k], serial.particles().wy[k]);
+  }
+}

@@ -64,14 +64,55 @@ std::int64_t TiltProtocol::steps(const Simulation& sim, double tau) const {
   return std::max<std::int64_t>(1, std::llround(tau / sim.params().dt));
 }
 
-void TiltProtocol::nextAngle() {
-  ++angleIndex_;
+TiltProtocol::TiltProtocol(TiltProtocolParams p, BulkRegion bulk)
+    : p_(std::move(p)), bulk_(bulk), series_(p_.stationarity) {
+  theta_ = p_.flowAngles.at(0);
+}
+
+double TiltProtocol::angleAt(std::size_t index) const {
   const std::size_t n = p_.flowAngles.size();
-  theta_ = angleIndex_ < n ? p_.flowAngles[angleIndex_]
-                           : p_.flowAngles.back() - p_.belowStep * static_cast<double>(angleIndex_ - n + 1);
+  return index < n ? p_.flowAngles[index]
+                   : p_.flowAngles.back() - p_.belowStep * static_cast<double>(index - n + 1);
+}
+
+void TiltProtocol::startAt(std::size_t angleIndex, std::vector<AngleResult> done) {
+  angleIndex_ = angleIndex;
+  theta_ = angleAt(angleIndex);
   series_.reset();
   waited_ = 0;
   stage_ = theta_ < p_.minAngle - 1e-12 ? Stage::Done : Stage::Wait;
+  results_ = std::move(done);
+}
+
+void TiltProtocol::startTiltToZero(std::vector<AngleResult> done) {
+  series_.reset();
+  waited_ = 0;
+  theta_ = 0.0;
+  stage_ = Stage::TiltToZero;
+  results_ = std::move(done);
+}
+
+void TiltProtocol::nextAngle() {
+  ++angleIndex_;
+  theta_ = angleAt(angleIndex_);
+  series_.reset();
+  waited_ = 0;
+  stage_ = theta_ < p_.minAngle - 1e-12 ? Stage::Done : Stage::Wait;
+}
+
+void TiltProtocol::rowDone(Simulation& sim, ProtocolHost& host) {
+  const AngleResult& r = results_.back();
+  host.angleDone(r);
+  host.angleEnded(sim, r, angleIndex_);
+  if (r.state == AngleState::Static || angleIndex_ == stopAfter_) {
+    stage_ = Stage::Done;
+  } else if (r.state == AngleState::Stopped) {
+    stage_ = Stage::TiltToZero;
+    theta_ = 0.0;
+    waited_ = 0;
+  } else {
+    nextAngle();
+  }
 }
 
 double TiltProtocol::lastFlowing() const {
@@ -90,13 +131,8 @@ double TiltProtocol::firstStopped() const {
 }
 
 void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom) {
-  if (resumeFrom.empty()) {
-    angleIndex_ = 0;
-    theta_ = p_.flowAngles.at(0);
-    stage_ = Stage::Wait;
-  } else {
+  if (!resumeFrom.empty())
     deserialize(resumeFrom);
-  }
   const std::int64_t sampleSteps = steps(sim, p_.sampleEvery);
   const auto perBlock = std::max<std::int64_t>(1, std::llround(p_.block / p_.sampleEvery));
 
@@ -121,8 +157,7 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
         stage_ = Stage::Average;
       } else if (waited_ >= p_.maxWait) {
         results_.push_back({theta_, AngleState::Unsteady, waited_, ke, 0, phi, 0, 0});
-        host.angleDone(results_.back());
-        nextAngle();
+        rowDone(sim, host);
       }
       host.maybeCheckpoint(sim, serialize());
     } else if (stage_ == Stage::Average) {
@@ -138,8 +173,7 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
       const MeanError k = blockAverage(ke), f = blockAverage(phi);
       results_.push_back({theta_, AngleState::Flowing, waited_, k.mean, k.error, f.mean, f.error,
                           static_cast<int>(n)});
-      host.angleDone(results_.back());
-      nextAngle();
+      rowDone(sim, host);
       host.maybeCheckpoint(sim, serialize());
     } else { // Relax (stopped at theta_) or TiltToZero (the stopped pile at theta = 0)
       // Paper, footnote 5: extra global damping once KE < 1e-3 m g d, until KE < 1e-8 m g d.
@@ -165,14 +199,7 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
       const MeanError k = blockAverage(kes), f = blockAverage(phis);
       results_.push_back({theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static,
                           waited_, k.mean, k.error, f.mean, f.error, p_.staticConfigs});
-      host.angleDone(results_.back());
-      if (stage_ == Stage::Relax) {
-        stage_ = Stage::TiltToZero;
-        theta_ = 0.0;
-        waited_ = 0;
-      } else {
-        stage_ = Stage::Done;
-      }
+      rowDone(sim, host);
       host.maybeCheckpoint(sim, serialize());
     }
   }

@@ -52,17 +52,37 @@ public:
   virtual void angleDone(const AngleResult& r) = 0;
   // Called at block boundaries; the host decides whether the interval calls for a checkpoint.
   virtual void maybeCheckpoint(const Simulation& sim, const std::string& protocolState) = 0;
+  // Called right after angleDone with the state the angle ended in and the angle's index (the
+  // listed angles first, then the steps below them); a host may keep that state, e.g. as the
+  // source of the stiff point.
+  virtual void angleEnded(const Simulation& /*sim*/, const AngleResult& /*r*/,
+                          std::size_t /*angleIndex*/) {}
 };
 
 class TiltProtocol {
 public:
-  TiltProtocol(TiltProtocolParams p, BulkRegion bulk)
-      : p_(std::move(p)), bulk_(bulk), series_(p_.stationarity) {}
-  // Runs to the end, or continues from a state written by an earlier maybeCheckpoint.
+  // Starts at the first listed angle, waiting for steady flow.
+  TiltProtocol(TiltProtocolParams p, BulkRegion bulk);
+  // Runs to the end (or to the stopAfter angle), or continues from a state written by an earlier
+  // maybeCheckpoint.
   void run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom = "");
   const std::vector<AngleResult>& results() const { return results_; }
   // Loads a state written by maybeCheckpoint (run() with resumeFrom does the same).
   void restore(const std::string& state) { deserialize(state); }
+  // The exact state, as maybeCheckpoint hands it to the host.
+  std::string state() const { return serialize(); }
+
+  // Branch runs (chute sweep --branches). Begin at the angle with this index instead of the
+  // first, waiting for steady flow there; `done` are the rows of the angles before it.
+  void startAt(std::size_t angleIndex, std::vector<AngleResult> done = {});
+  // Begin with the tilt of a stopped pile to zero (the last stage of the experiment).
+  void startTiltToZero(std::vector<AngleResult> done);
+  // End run() as soon as the row of this angle index is done (flowing, unsteady or stopped):
+  // one branch, or the source stage at the first angle. Not part of the saved state.
+  void stopAfter(std::size_t angleIndex) { stopAfter_ = angleIndex; }
+  // The tilt of the angle with this index.
+  double angleAt(std::size_t angleIndex) const;
+  std::size_t listedAngles() const { return p_.flowAngles.size(); }
   // theta_r bracketed by the last flowing and the first stopped angle; NaN when not found.
   double lastFlowing() const;
   double firstStopped() const;
@@ -72,6 +92,8 @@ private:
   std::string serialize() const;
   void deserialize(const std::string& text);
   void nextAngle();
+  // After the row of a flowing, unsteady or stopped angle: the next stage, or Done at stopAfter.
+  void rowDone(Simulation& sim, ProtocolHost& host);
   std::int64_t steps(const Simulation& sim, double tau) const;
 
   TiltProtocolParams p_;
@@ -82,6 +104,7 @@ private:
   double waited_ = 0; // tau in the current stage
   StationarityTest series_;
   std::vector<AngleResult> results_;
+  std::size_t stopAfter_ = static_cast<std::size_t>(-1);
 };
 
 } // namespace chute
