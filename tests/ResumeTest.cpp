@@ -91,7 +91,8 @@ TEST(Resume, RefusesAFolderWithoutACheckpointOrWithADamagedOne) {
 TEST(Resume, QuickSweepRunsEveryStageAndResumesAfterAKill) {
   const fs::path whole = scratch("sweep");
   const std::string quick = "sweep --quick --quiet --no-plots --set n=500 --set lx=6 --set ly=6 "
-                            "--set checkpoint_every=1 --set average_time=1";
+                            "--set checkpoint_every=1 --set average_time=1 "
+                            "--set stiff_point=false"; // BranchSweepTest covers the stiff point
   ASSERT_EQ(run(quick + " --out " + whole.string()), 0);
   const std::string table = slurp(whole / "sweep.csv");
   EXPECT_NE(table.find("\n24,"), std::string::npos) << table;

@@ -1,6 +1,8 @@
 // The run folder's writer and the run, sweep and resume commands built on it.
 #include "app/RunSession.hpp"
 
+#include "app/BranchSweep.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -28,7 +30,7 @@ namespace fs = std::filesystem;
 namespace chute {
 
 namespace {
-constexpr const char* kCheckpoint = "checkpoint.chk";
+constexpr const char* kCheckpoint = kCheckpointFile;
 constexpr const char* kThermo = "thermo.csv";
 constexpr const char* kDump = "dump.lammpstrj";
 constexpr const char* kContacts = "dump.contacts";
@@ -54,8 +56,33 @@ std::uint64_t fileBytes(const fs::path& p) {
   return ec ? 0 : n;
 }
 
-std::string angleFolder(const AngleResult& r) {
-  return fmt::format("angle_{:05.2f}_{}", r.thetaDeg, toString(r.state));
+// The contact statistics of an angle folder's analysis.json (folders written before row.json).
+void readContactEstimates(const fs::path& json, SweepRow& row) {
+  if (!fs::exists(json))
+    return;
+  try {
+    std::ifstream in(json);
+    const auto js = nlohmann::json::parse(in);
+    auto est = [&](const char* key, Estimate& e) {
+      if (js.contains(key) && js[key].is_object()) {
+        if (js[key]["value"].is_number())
+          e.value = js[key]["value"].get<double>();
+        if (js[key]["error"].is_number())
+          e.error = js[key]["error"].get<double>();
+      }
+    };
+    est("z_c", row.zc);
+    est("n_c", row.nc);
+    est("s_c", row.sc);
+  } catch (const std::exception&) {
+    // The row itself is kept; only its contact columns stay empty.
+  }
+}
+
+nlohmann::json rowJson(const SweepRow& r) {
+  return {{"theta", r.r.thetaDeg}, {"state", toString(r.r.state)}, {"kind", r.kind},
+          {"t_wait", r.r.tSteady},  {"ke", r.r.ke},                 {"phi", r.r.phi},
+          {"kn", r.kn}};
 }
 
 bool runPlot(const std::string& script, const std::string& dir) {
@@ -80,15 +107,15 @@ void prepareRunFolder(const std::string& dir) {
     throw std::runtime_error(fmt::format("--out {}: cannot create folder: {}", dir, ec.message()));
 }
 
-RunSession::RunSession(Settings settings, RunConfig cfg, RunOptions opt, Mode mode, bool resumed,
+RunSession::RunSession(Settings settings, RunConfig cfg, RunOptions opt, Mode mode, Start start,
                        std::int64_t totalSteps)
     : settings_(std::move(settings)), cfg_(std::move(cfg)), opt_(std::move(opt)), mode_(mode),
-      resumed_(resumed), dir_(opt_.outDir), bar_(totalSteps, !opt_.quiet),
+      start_(start), dir_(opt_.outDir), bar_(totalSteps, !opt_.quiet),
       thermoSteps_(toSteps(cfg_.thermoEvery, cfg_.sim.dt)),
       dumpSteps_(toSteps(cfg_.dumpEvery, cfg_.sim.dt)),
       checkpointSteps_(toSteps(cfg_.checkpointEvery, cfg_.sim.dt)) {
   const fs::path out(dir_);
-  thermo_ = std::make_unique<ThermoWriter>((out / kThermo).string(), resumed_);
+  thermo_ = std::make_unique<ThermoWriter>((out / kThermo).string(), start_ != Start::Fresh);
   dump_ = std::make_unique<DumpWriter>((out / kDump).string());
   if (mode_ == Mode::Run)
     inRun_ = std::make_unique<InRunAnalysis>(dir_, cfg_.analyzeEvery, cfg_.analyzeFrom,
@@ -142,18 +169,31 @@ void RunSession::sample(const Simulation& sim, double thetaDeg, AngleState) {
 }
 
 void RunSession::angleDone(const AngleResult& r) {
-  rows_.push_back(r);
-  const fs::path folder = fs::path(dir_) / angleFolder(r);
+  SweepRow row;
+  row.r = r;
+  row.kind = rowKind_;
+  row.kn = cfg_.sim.contact.kn;
+  row.folder = angleFolderName(row);
+  // A branch's folder is its angle folder; a sweep has one folder an angle inside its own.
+  const fs::path folder = mode_ == Mode::Branch ? fs::path(dir_) : fs::path(dir_) / row.folder;
   fs::create_directories(folder);
   if (angleAnalysis_ && angleAnalysis_->frames() > 0) {
-    rowAnalysis_.push_back(angleAnalysis_->results());
-    writeAnalysisReport(folder.string(), rowAnalysis_.back(),
-                        {{"mode", "sweep"}, {"theta_deg", r.thetaDeg}, {"state", toString(r.state)}});
-  } else {
-    rowAnalysis_.emplace_back();
+    const AnalysisResults res = angleAnalysis_->results();
+    row.zc = res.contacts.zc;
+    row.nc = res.contacts.nc;
+    row.sc = res.contacts.sc;
+    nlohmann::json source = {{"mode", "sweep"}, {"theta_deg", r.thetaDeg},
+                             {"state", toString(r.state)}};
+    if (rowKind_ != "sweep")
+      source["kind"] = rowKind_;
+    writeAnalysisReport(folder.string(), res, source);
   }
   angleAnalysis_.reset();
-  writeSweepTable();
+  rows_.push_back(row);
+  if (mode_ == Mode::Sweep) {
+    writeRowFile(folder.string(), row);
+    writeSweepTable(dir_, rows_);
+  }
   if (!opt_.quiet)
     std::cerr << fmt::format("\nangle {:g} deg: {} after {:g} tau, KE {:.4g} +- {:.2g}, phi {:.4f} "
                              "+- {:.4f}\n",
@@ -161,70 +201,62 @@ void RunSession::angleDone(const AngleResult& r) {
                              r.phiErr);
 }
 
-void RunSession::restoreRows(const std::vector<AngleResult>& rows) {
-  rows_ = rows;
-  // The analysis of earlier angles is in their folders already; the table keeps their rows.
-  rowAnalysis_.assign(rows.size(), AnalysisResults{});
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const fs::path json = fs::path(dir_) / angleFolder(rows[k]) / kAnalysisJson;
-    if (!fs::exists(json))
-      continue;
-    try {
-      std::ifstream in(json);
-      const auto js = nlohmann::json::parse(in);
-      auto& c = rowAnalysis_[k].contacts;
-      auto est = [&](const char* key, Estimate& e) {
-        if (js.contains(key) && js[key].is_object()) {
-          if (js[key]["value"].is_number())
-            e.value = js[key]["value"].get<double>();
-          if (js[key]["error"].is_number())
-            e.error = js[key]["error"].get<double>();
-        }
-      };
-      est("z_c", c.zc);
-      est("n_c", c.nc);
-      est("s_c", c.sc);
-      rowAnalysis_[k].frames = 1;
-    } catch (const std::exception&) {
-      // The row itself is kept; only its contact columns stay empty.
-    }
-  }
+void RunSession::angleEnded(const Simulation& sim, const AngleResult& r, std::size_t angleIndex) {
+  if (keepPath_.empty() || angleIndex != keepIndex_ ||
+      !(r.state == AngleState::Flowing || r.state == AngleState::Unsteady))
+    return;
+  Checkpoint c;
+  c.configToml = settings_.toToml();
+  c.protocolState = "state-after-angle";
+  c.state = sim.exportState();
+  chute::writeCheckpoint(keepPath_, c);
 }
 
-void RunSession::writeSweepTable() const {
-  writeFileAtomically((fs::path(dir_) / "sweep.csv").string(), [&](std::ostream& o) {
-    o << "# one row per tilt angle: state, time waited or relaxed (tau), block-averaged KE per "
-         "sphere (m g d) and bulk phi, and the bulk contact statistics (z_c with bed contacts and "
-         "rattlers, n_c at zeta >= 1 - 1e-6, s_c = (3 - n_c) z_c / 2)\n";
-    o << "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
-         "s_c_err\n";
-    for (std::size_t k = 0; k < rows_.size(); ++k) {
-      const AngleResult& r = rows_[k];
-      const auto& c = rowAnalysis_[k].contacts;
-      o << fmt::format("{},{},{},{:.8g},{:.3g},{:.6f},{:.2g},{},{:.5f},{:.2g},{:.5f},{:.2g},{:.5f},"
-                       "{:.2g}\n",
-                       r.thetaDeg, toString(r.state), r.tSteady, r.ke, r.keErr, r.phi, r.phiErr,
-                       r.configurations, c.zc.value, c.zc.error, c.nc.value, c.nc.error,
-                       c.sc.value, c.sc.error);
+void RunSession::addRow(const SweepRow& row) {
+  rows_.push_back(row);
+  if (mode_ == Mode::Sweep)
+    writeSweepTable(dir_, rows_);
+}
+
+void RunSession::restoreRows(const std::vector<AngleResult>& rows) {
+  rows_.clear();
+  for (const AngleResult& r : rows) {
+    SweepRow row;
+    row.r = r;
+    row.kind = rowKind_;
+    row.kn = cfg_.sim.contact.kn;
+    row.folder = angleFolderName(row);
+    const fs::path folder = mode_ == Mode::Branch ? fs::path(dir_) : fs::path(dir_) / row.folder;
+    if (fs::exists(folder / kRowFile)) {
+      row = readRowFile((folder / kRowFile).string());
+    } else {
+      // The analysis of earlier angles is in their folders already.
+      readContactEstimates(folder / kAnalysisJson, row);
     }
-  });
+    rows_.push_back(row);
+  }
 }
 
 void RunSession::maybeCheckpoint(const Simulation& sim, const std::string& protocolState) {
   if (checkpointSteps_ <= 0)
     return;
-  if (lastCheckpoint_ < 0) // the schedule counts from the start, or from the resumed checkpoint
-    lastCheckpoint_ = resumed_ ? sim.stepCount() : 0;
+  if (lastCheckpoint_ < 0) // the schedule counts from the start, or from where this process began
+    lastCheckpoint_ = start_ == Start::Fresh && mode_ != Mode::Branch ? 0 : sim.stepCount();
   if (sim.stepCount() - lastCheckpoint_ < checkpointSteps_)
     return;
   writeCheckpoint(sim, protocolState);
+}
+
+void RunSession::checkpointNow(const Simulation& sim, const std::string& protocolState) {
+  if (checkpointSteps_ > 0)
+    writeCheckpoint(sim, protocolState);
 }
 
 void RunSession::writeCheckpoint(const Simulation& sim, const std::string& protocolState) {
   const fs::path out(dir_);
   Checkpoint c;
   c.configToml = settings_.toToml();
-  c.protocolState = protocolState;
+  c.protocolState = tag_.empty() ? protocolState : tag_ + "\n" + protocolState;
   c.thermoBytes = fileBytes(out / kThermo);
   c.dumpBytes = fileBytes(out / kDump);
   c.contactBytes = fileBytes(out / kContacts);
@@ -271,16 +303,22 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
       {"bed_top_d", obs.bedTop},
       {"contacts", obs.contacts},
       {"neighbour_rebuilds", sim.rebuildCount()},
-      {"resumed", resumed_},
+      {"kn", sim.params().contact.kn},
+      {"kt", sim.params().contact.kt},
+      {"gamma_n", sim.params().contact.gammaN},
+      {"gamma_t", sim.params().contact.gammaT},
+      {"dt", sim.params().dt},
+      {"resumed", start_ == Start::Resumed},
   };
   if (protocol) {
     js["theta_r_last_flowing_deg"] = protocol->lastFlowing();
     js["theta_r_first_stopped_deg"] = protocol->firstStopped();
     js["angles"] = nlohmann::json::array();
-    for (const auto& r : protocol->results())
-      js["angles"].push_back({{"theta", r.thetaDeg}, {"state", toString(r.state)},
-                              {"t_wait", r.tSteady}, {"ke", r.ke}, {"phi", r.phi}});
+    for (const auto& r : rows_)
+      js["angles"].push_back(rowJson(r));
   }
+  if (mode_ == Mode::Branch && !rows_.empty())
+    js["angle"] = rowJson(rows_.back());
   writeFileAtomically((out / "summary.json").string(), [&](std::ostream& o) { o << js.dump(2) << "\n"; });
 
   std::cout << fmt::format(
@@ -297,7 +335,7 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
                              protocol->lastFlowing(), protocol->firstStopped(), dir_);
 
   bool analysed = false;
-  if (inRun_ && !resumed_) {
+  if (inRun_ && start_ == Start::Fresh) {
     const std::string text = inRun_->finish();
     std::cout << text;
     analysed = !text.empty();
@@ -319,17 +357,13 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
     if (protocol && runPlot("plot_sweep.py", dir_))
       std::cout << fmt::format("plots: {}/fig*.png\n", dir_);
   }
-  std::error_code ec;
-  fs::remove(out / kCheckpoint, ec); // a finished run needs no resume
+  if (mode_ != Mode::Branch) {
+    std::error_code ec;
+    fs::remove(out / kCheckpoint, ec); // a finished run needs no resume
+  }
 }
 
-namespace {
-struct Prepared {
-  RunConfig cfg;
-  ParticleStore initial;
-};
-
-Prepared prepare(Settings& settings, const RunOptions& opt) {
+PreparedRun prepareRun(Settings& settings, const RunOptions& opt) {
   RunConfig cfg = RunConfig::from(settings);
   ParticleStore initial = makeInitialState(cfg); // reads init before anything is written
   // The box of an init file becomes the run's: config.toml (and checkpoints) then say it.
@@ -345,41 +379,19 @@ Prepared prepare(Settings& settings, const RunOptions& opt) {
                              cfg.sim.box.ly, cfg.sim.thetaDeg, omp_get_max_threads(), opt.outDir);
   return {std::move(cfg), std::move(initial)};
 }
-} // namespace
 
-int runCommand(Settings& settings, const RunOptions& opt) {
-  Prepared p = prepare(settings, opt);
-  Simulation sim(p.cfg.sim, std::move(p.initial));
-  const std::int64_t steps = std::llround(p.cfg.time / p.cfg.sim.dt);
-  RunSession session(settings, p.cfg, opt, RunSession::Mode::Run, false, steps);
-  session.begin(sim);
-  session.advance(sim, steps, "");
-  session.finish(sim, nullptr);
-  return 0;
+std::pair<std::string, std::string> splitCheckpointTag(const std::string& protocolState) {
+  if (protocolState.rfind("branch", 0) != 0)
+    return {"", protocolState};
+  const auto eol = protocolState.find('\n');
+  if (eol == std::string::npos)
+    return {protocolState, ""};
+  return {protocolState.substr(0, eol), protocolState.substr(eol + 1)};
 }
 
-int sweepCommand(Settings& settings, const RunOptions& opt) {
-  Prepared p = prepare(settings, opt);
-  p.cfg.sim.thetaDeg = p.cfg.protocol.flowAngles.front();
-  Simulation sim(p.cfg.sim, std::move(p.initial));
-  RunSession session(settings, p.cfg, opt, RunSession::Mode::Sweep, false, 0);
-  session.begin(sim);
-  TiltProtocol protocol(p.cfg.protocol, p.cfg.bulk);
-  protocol.run(sim, session);
-  session.finish(sim, &protocol);
-  return 0;
-}
-
-int resumeCommand(const std::string& runDir, const RunOptions& optIn) {
-  const fs::path dir(runDir);
-  Checkpoint c = readCheckpoint((dir / kCheckpoint).string());
-  Settings settings;
-  settings.loadTomlText(c.configToml, (dir / kCheckpoint).string());
-  RunConfig cfg = RunConfig::from(settings);
-  RunOptions opt = optIn;
-  opt.outDir = runDir;
-  // Cut the time series and dumps back to the checkpoint: what follows is written again, the
-  // same bit for bit.
+void cutOutputsToCheckpoint(const std::string& dirName, const Checkpoint& c) {
+  const fs::path dir(dirName);
+  // What follows the checkpoint is written again, the same bit for bit.
   for (auto [name, bytes] : {std::pair{kThermo, c.thermoBytes}, std::pair{kDump, c.dumpBytes},
                              std::pair{kContacts, c.contactBytes}}) {
     const fs::path f = dir / name;
@@ -390,23 +402,84 @@ int resumeCommand(const std::string& runDir, const RunOptions& optIn) {
       fs::resize_file(f, bytes);
     }
   }
+}
+
+int runCommand(Settings& settings, const RunOptions& opt) {
+  PreparedRun p = prepareRun(settings, opt);
+  Simulation sim(p.cfg.sim, std::move(p.initial));
+  const std::int64_t steps = std::llround(p.cfg.time / p.cfg.sim.dt);
+  RunSession session(settings, p.cfg, opt, RunSession::Mode::Run, RunSession::Start::Fresh, steps);
+  session.begin(sim);
+  session.advance(sim, steps, "");
+  session.finish(sim, nullptr);
+  return 0;
+}
+
+namespace {
+// After the protocol: a checkpoint at its end (a kill in the stiff point resumes there), the
+// stiff point in this process, then the closing files with the stiff row in the table.
+void finishSerialSweep(Simulation& sim, TiltProtocol& protocol, RunSession& session,
+                       const RunConfig& cfg, const RunOptions& opt) {
+  session.checkpointNow(sim, protocol.state());
+  if (cfg.stiffPoint)
+    if (auto row = stiffPointInProcess(opt.outDir, opt))
+      session.addRow(*row);
+  session.finish(sim, &protocol);
+}
+} // namespace
+
+int sweepCommand(Settings& settings, const RunOptions& opt) {
+  PreparedRun p = prepareRun(settings, opt);
+  p.cfg.sim.thetaDeg = p.cfg.protocol.flowAngles.front();
+  Simulation sim(p.cfg.sim, std::move(p.initial));
+  RunSession session(settings, p.cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Fresh, 0);
+  if (p.cfg.stiffPoint)
+    session.keepStateAfterAngle(p.cfg.protocol.flowAngles.size() - 1,
+                                (fs::path(opt.outDir) / kStiffSourceFile).string());
+  session.begin(sim);
+  TiltProtocol protocol(p.cfg.protocol, p.cfg.bulk);
+  protocol.run(sim, session);
+  finishSerialSweep(sim, protocol, session, p.cfg, opt);
+  return 0;
+}
+
+int resumeCommand(const std::string& runDir, const RunOptions& optIn) {
+  const fs::path dir(runDir);
+  RunOptions opt = optIn;
+  opt.outDir = runDir;
+  // Branch sweeps between their stages and finished branches not yet renamed have no checkpoint.
+  if (!fs::exists(dir / kCheckpoint))
+    if (int rc = 0; resumeBranchSweepWithoutCheckpoint(runDir, opt, rc))
+      return rc;
+  Checkpoint c = readCheckpoint((dir / kCheckpoint).string());
+  auto [tag, protocolState] = splitCheckpointTag(c.protocolState);
+  if (!tag.empty())
+    return resumeBranchSweepCheckpoint(runDir, std::move(c), tag, protocolState, opt);
+  Settings settings;
+  settings.loadTomlText(c.configToml, (dir / kCheckpoint).string());
+  RunConfig cfg = RunConfig::from(settings);
+  cutOutputsToCheckpoint(runDir, c);
   Simulation sim(cfg.sim, std::move(c.state));
   if (!opt.quiet)
     std::cerr << fmt::format("chute: resuming {} at t = {:.4g} tau (step {})\n", runDir, sim.time(),
                              sim.stepCount());
-  if (c.protocolState == kRunProtocol) {
+  if (protocolState == kRunProtocol) {
     const std::int64_t total = std::llround(cfg.time / cfg.sim.dt);
-    RunSession session(settings, cfg, opt, RunSession::Mode::Run, true, total - sim.stepCount());
+    RunSession session(settings, cfg, opt, RunSession::Mode::Run, RunSession::Start::Resumed,
+                       total - sim.stepCount());
     session.advance(sim, total - sim.stepCount(), "");
     session.finish(sim, nullptr);
     return 0;
   }
-  RunSession session(settings, cfg, opt, RunSession::Mode::Sweep, true, 0);
+  RunSession session(settings, cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Resumed, 0);
+  if (cfg.stiffPoint)
+    session.keepStateAfterAngle(cfg.protocol.flowAngles.size() - 1,
+                                (dir / kStiffSourceFile).string());
   TiltProtocol protocol(cfg.protocol, cfg.bulk);
-  protocol.restore(c.protocolState);
+  protocol.restore(protocolState);
   session.restoreRows(protocol.results());
-  protocol.run(sim, session, c.protocolState);
-  session.finish(sim, &protocol);
+  protocol.run(sim, session, protocolState);
+  finishSerialSweep(sim, protocol, session, cfg, opt);
   return 0;
 }
 

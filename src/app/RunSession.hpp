@@ -1,18 +1,21 @@
 // One run folder being written: the step loop's outputs (thermo, dumps, analysis samples,
-// progress), exact checkpoints, and the closing files. `chute run`, `chute sweep` and
-// `chute resume` all drive a simulation through it.
+// progress), exact checkpoints, and the closing files. `chute run`, `chute sweep`, `chute branch`
+// and `chute resume` all drive a simulation through it.
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "analysis/Analysis.hpp"
 #include "analysis/InRunAnalysis.hpp"
 #include "app/ProgressBar.hpp"
+#include "app/SweepTable.hpp"
 #include "config/RunConfig.hpp"
+#include "io/Checkpoint.hpp"
 #include "io/DumpWriter.hpp"
 #include "io/ThermoWriter.hpp"
 #include "protocol/TiltProtocol.hpp"
@@ -25,32 +28,60 @@ struct RunOptions {
   bool plots = true;  // draw PNGs with the tools/ scripts when python3 + matplotlib exist
 };
 
+inline constexpr const char* kCheckpointFile = "checkpoint.chk";
+
 class RunSession : public ProtocolHost {
 public:
-  enum class Mode { Run, Sweep };
-  // resumed: the folder's files were cut back to a checkpoint and are continued, not started.
-  RunSession(Settings settings, RunConfig cfg, RunOptions opt, Mode mode, bool resumed,
+  // Run: a plain run. Sweep: the tilt-down protocol, one angle folder per row. Branch: one angle
+  // of a branch sweep, whose folder is the angle folder itself.
+  enum class Mode { Run, Sweep, Branch };
+  // Fresh: a new folder. Resumed: the folder's files were cut back to a checkpoint and are
+  // continued. Appended: a new stage that goes on writing the folder's time series (the stop
+  // search of a branch sweep).
+  enum class Start { Fresh, Resumed, Appended };
+  RunSession(Settings settings, RunConfig cfg, RunOptions opt, Mode mode, Start start,
              std::int64_t totalSteps);
 
-  void begin(const Simulation& sim); // the t = 0 thermo row and dump frame of a new run
+  void begin(const Simulation& sim); // a thermo row and dump frame of the starting state
   void advance(Simulation& sim, std::int64_t steps, const std::string& stage) override;
   void sample(const Simulation& sim, double thetaDeg, AngleState state) override;
   void angleDone(const AngleResult& r) override;
+  void angleEnded(const Simulation& sim, const AngleResult& r, std::size_t angleIndex) override;
   void maybeCheckpoint(const Simulation& sim, const std::string& protocolState) override;
+  // A checkpoint now, whatever the interval (unless checkpoints are off).
+  void checkpointNow(const Simulation& sim, const std::string& protocolState);
+  // A line written before the protocol state in every checkpoint: it tells `chute resume` which
+  // command the folder belongs to (empty: a serial sweep).
+  void setCheckpointTag(std::string tag) { tag_ = std::move(tag); }
+  // Rows of this session are of this kind ("sweep" or "stiff").
+  void setRowKind(std::string kind) { rowKind_ = std::move(kind); }
+  // When the angle with this index ends flowing or unsteady, write its exact state to path (the
+  // source of the stiff point).
+  void keepStateAfterAngle(std::size_t angleIndex, std::string path) {
+    keepIndex_ = angleIndex;
+    keepPath_ = std::move(path);
+  }
+
   // Final dump, final.data, in.lammps, summary.json, analysis and plots; prints the summary.
+  // Removes the checkpoint, except in a branch (whose driver removes it once its row is safe).
   void finish(const Simulation& sim, const TiltProtocol* protocol);
-  // Rows completed before a resume (from the protocol's own record).
+  // Rows completed before a resume (from the protocol's own record); their contact statistics
+  // come from the angle folders.
   void restoreRows(const std::vector<AngleResult>& rows);
+  void setRows(std::vector<SweepRow> rows) { rows_ = std::move(rows); }
+  // A row measured elsewhere (the stiff point) joins the table.
+  void addRow(const SweepRow& row);
+  const std::vector<SweepRow>& rows() const { return rows_; }
+  const std::string& checkpointTag() const { return tag_; }
 
 private:
   void writeCheckpoint(const Simulation& sim, const std::string& protocolState);
-  void writeSweepTable() const;
 
   Settings settings_;
   RunConfig cfg_;
   RunOptions opt_;
   Mode mode_;
-  bool resumed_;
+  Start start_;
   std::string dir_;
   std::unique_ptr<ThermoWriter> thermo_;
   std::unique_ptr<DumpWriter> dump_;
@@ -60,14 +91,29 @@ private:
   std::int64_t lastCheckpoint_ = -1;
   std::int64_t stepsDone_ = 0;
   double wall_ = 0;
+  std::string tag_;
+  std::string rowKind_ = "sweep";
+  std::size_t keepIndex_ = static_cast<std::size_t>(-1);
+  std::string keepPath_;
   // Sweeps: the analysis of the angle being sampled, and the table so far.
   std::optional<Analysis> angleAnalysis_;
-  std::vector<AngleResult> rows_;
-  std::vector<AnalysisResults> rowAnalysis_;
+  std::vector<SweepRow> rows_;
 };
 
 // Creates dir (and parents); throws when it exists and is not empty, so nothing is overwritten.
 void prepareRunFolder(const std::string& dir);
+
+// A new run folder with config.toml, and the initial state (built, or read from init).
+struct PreparedRun {
+  RunConfig cfg;
+  ParticleStore initial;
+};
+PreparedRun prepareRun(Settings& settings, const RunOptions& opt);
+
+// A checkpoint's protocol state split into its tag line (see setCheckpointTag) and the rest.
+std::pair<std::string, std::string> splitCheckpointTag(const std::string& protocolState);
+// Cuts thermo.csv, dump.lammpstrj and dump.contacts of dir back to the checkpoint's lengths.
+void cutOutputsToCheckpoint(const std::string& dir, const Checkpoint& c);
 
 int runCommand(Settings& settings, const RunOptions& options);
 int sweepCommand(Settings& settings, const RunOptions& options);

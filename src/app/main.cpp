@@ -1,6 +1,9 @@
-// The chute command line: run, sweep, resume, analyze, help; the default run without arguments.
+// The chute command line: run, sweep, branch, resume, analyze, help; the default run without
+// arguments.
+#include <cstdlib>
 #include <ctime>
 #include <exception>
+#include <stdexcept>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -9,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "app/AnalyzeCommand.hpp"
+#include "app/BranchSweep.hpp"
 #include "app/RunSession.hpp"
 #include "config/Settings.hpp"
 
@@ -52,8 +56,38 @@ int main(int argc, char** argv) {
   sweep->add_flag("--quick", quick,
                   "the test scale: N = 2000 on 10 x 10 d, angles 24, 22, then 10; short windows "
                   "(--set still overrides)");
+  bool branches = false, prepareOnly = false;
+  std::string jobsText, collectDir;
+  sweep->add_flag("--branches", branches,
+                  "reach every flowing angle after the first independently from the first one's "
+                  "steady state, one process an angle (chute branch); then the stop search and "
+                  "the static piles from the last angle's end state");
+  sweep->add_option("--jobs", jobsText, "with --branches: branch processes at a time (default 1; "
+                                        "each gets OMP_NUM_THREADS = max(1, threads / J))");
+  sweep->add_flag("--prepare", prepareOnly,
+                  "with --branches: only the first angle and RUN/branch_source.chk (for a "
+                  "cluster job array of chute branch, then chute sweep --collect)");
+  sweep->add_option("--collect", collectDir,
+                    "gather the finished branches of RUN_DIR into sweep.csv and the figures; once "
+                    "all are done, run the stop search and the static piles");
   sweep->add_flag("--quiet", quiet, "no progress line");
   sweep->add_flag("--no-plots", noPlots, "do not draw PNGs");
+
+  std::string branchDir, branchAngle;
+  bool branchStiff = false;
+  auto* branch = app.add_subcommand(
+      "branch", "one flowing branch of a branch sweep: from RUN_DIR/branch_source.chk, tilt to "
+                "the angle, wait until steady, average, analyse into RUN_DIR/angle_<theta>_<state>/ "
+                "(refuses an existing angle folder; continue an interrupted one with chute resume "
+                "RUN_DIR/angle_<theta>_running)");
+  branch->add_option("run_dir", branchDir, "run folder of chute sweep --branches")->required();
+  branch->add_option("--angle", branchAngle, "the branch's tilt, one of sweep_angles after the "
+                                             "first (degrees)");
+  branch->add_flag("--stiff", branchStiff,
+                   "the stiff point instead: from RUN_DIR/stiff_source.chk (the end of the last "
+                   "angle's branch) with stiff_kn, into angle_<theta>_stiff/");
+  branch->add_flag("--quiet", quiet, "no progress line");
+  branch->add_flag("--no-plots", noPlots, "do not draw PNGs");
 
   std::string resumeDir;
   auto* resume = app.add_subcommand("resume", "continue a killed run or sweep from its checkpoint");
@@ -101,6 +135,30 @@ int main(int argc, char** argv) {
     opt.plots = !noPlots;
     if (*resume)
       return chute::resumeCommand(resumeDir, opt);
+    if (*branch)
+      return chute::branchCommand(branchDir, branchAngle, branchStiff, opt);
+    chute::BranchSweepOptions branchOpt;
+    if (*sweep) {
+      if (!collectDir.empty()) {
+        if (branches || prepareOnly || !jobsText.empty() || quick || !sets.empty() ||
+            !sweepConfig.empty() || !out.empty())
+          throw std::invalid_argument("--collect RUN_DIR takes no other sweep options: the run's "
+                                      "settings are in RUN_DIR/branch_source.chk");
+        return chute::collectCommand(collectDir, opt);
+      }
+      if ((prepareOnly || !jobsText.empty()) && !branches)
+        throw std::invalid_argument(
+            fmt::format("{} goes with --branches", prepareOnly ? "--prepare" : "--jobs"));
+      if (!jobsText.empty()) {
+        char* end = nullptr;
+        const long j = std::strtol(jobsText.c_str(), &end, 10);
+        if (end == jobsText.c_str() || *end != '\0' || j < 1 || j > 4096)
+          throw std::invalid_argument(
+              fmt::format("--jobs '{}': expected a whole number of processes, at least 1", jobsText));
+        branchOpt.jobs = static_cast<int>(j);
+      }
+      branchOpt.prepareOnly = prepareOnly;
+    }
     chute::Settings settings;
     if (*sweep && quick)
       for (const char* kv : {"n=2000", "lx=10", "ly=10", "sweep_angles=24,22",
@@ -114,6 +172,8 @@ int main(int argc, char** argv) {
       settings.loadToml(file);
     for (const auto& kv : sets)
       settings.setAssignment(kv);
+    if (*sweep && branches)
+      return chute::branchSweepCommand(settings, opt, branchOpt);
     return *sweep ? chute::sweepCommand(settings, opt) : chute::runCommand(settings, opt);
   } catch (const std::exception& e) {
     std::cerr << "chute: error: " << e.what() << "\n";

@@ -78,6 +78,10 @@ RunConfig RunConfig::from(Settings& s) {
   pr.staticConfigs = static_cast<int>(s.integer("static_configs"));
   pr.staticSpacing = s.real("static_spacing");
 
+  c.stiffPoint = s.text("stiff_point") == "true";
+  c.stiffKn = s.real("stiff_kn");
+  c.stiffKt = s.text("stiff_kt").empty() ? 2.0 / 7.0 * c.stiffKn : s.real("stiff_kt");
+
   const double cell = kDiameter + c.sim.skin;
   for (auto [key, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})
     if (len < 3.0 * cell)
@@ -85,12 +89,34 @@ RunConfig RunConfig::from(Settings& s) {
           "setting '{}' = {}: expected at least 3 neighbour cells, {} d (3 x (1 + skin))", key,
           len, 3.0 * cell));
   // A Hertz contact lasts about 3 (m_eff/k_n)^(2/5) v^(-1/5); ask for 20 steps in it at v = 10.
-  const double tc = 3.0 * std::pow(0.5 / c.sim.contact.kn, 0.4) * std::pow(10.0, -0.2);
-  if (c.sim.dt > tc / 20.0)
+  const auto maxDt = [](double kn) {
+    return 3.0 * std::pow(0.5 / kn, 0.4) * std::pow(10.0, -0.2) / 20.0;
+  };
+  if (c.sim.dt > maxDt(c.sim.contact.kn))
     throw std::invalid_argument(fmt::format(
         "setting 'dt' = {}: too large for kn = {}, expected at most {:.3g} (20 steps a contact)",
-        c.sim.dt, c.sim.contact.kn, tc / 20.0));
+        c.sim.dt, c.sim.contact.kn, maxDt(c.sim.contact.kn)));
+  if (c.stiffPoint) {
+    const double dt = stiffTimeStep(c.sim.dt, c.sim.contact.kn, c.stiffKn);
+    if (dt > maxDt(c.stiffKn))
+      throw std::invalid_argument(fmt::format(
+          "setting 'stiff_kn' = {}: the stiff point's step dt sqrt(kn/stiff_kn) = {:.3g} is too "
+          "large for it, expected at most {:.3g} (20 steps a contact)",
+          c.stiffKn, dt, maxDt(c.stiffKn)));
+  }
   return c;
+}
+
+double stiffTimeStep(double dt, double kn, double stiffKn) { return dt * std::sqrt(kn / stiffKn); }
+
+Settings stiffSettings(const Settings& sweep) {
+  Settings s = sweep;
+  const double kn = sweep.real("kn"), stiff = sweep.real("stiff_kn");
+  const double kt = sweep.text("stiff_kt").empty() ? 2.0 / 7.0 * stiff : sweep.real("stiff_kt");
+  s.set("kn", fmt::format("{}", stiff));
+  s.set("kt", fmt::format("{}", kt));
+  s.set("dt", fmt::format("{}", stiffTimeStep(sweep.real("dt"), kn, stiff)));
+  return s;
 }
 
 } // namespace chute

@@ -26,10 +26,22 @@ struct RunConfig {
   double analyzeFrom = 10; // tau of the first analysis sample
   double checkpointEvery = 10; // tau between exact checkpoints, 0 = off
   TiltProtocolParams protocol; // the sweep's angles, windows, criteria and thresholds
+  // The sweep's stiff point at the last listed angle (paper, Fig. 4 "*").
+  bool stiffPoint = true;
+  double stiffKn = 2e7; // m g/d
+  double stiffKt = 0;   // m g/d (2/7 stiffKn unless set)
 
   // Validates combinations of settings (each one is range-checked by Settings already) and
   // resolves derived defaults (k_t = 2/7 k_n), which it writes back into settings.
   static RunConfig from(Settings& settings);
 };
+
+// The settings of the stiff point derived from a sweep's (validated) settings: kn = stiff_kn,
+// kt = stiff_kt (2/7 stiff_kn unless set), dt scaled by sqrt(kn / stiff_kn) so that a contact
+// lasts as many steps as before or more (a Hertz contact lasts ~ k_n^(-2/5)), the damping
+// gamma_n, gamma_t unchanged.
+Settings stiffSettings(const Settings& sweep);
+// The stiff point's time step: dt sqrt(kn / stiff_kn).
+double stiffTimeStep(double dt, double kn, double stiffKn);
 
 } // namespace chute

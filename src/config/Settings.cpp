@@ -75,6 +75,15 @@ std::vector<SettingSpec> makeSpecs() {
       {"static_configs", K::Integer, "5", "", "sweep: configurations of a static pile", 1, 1e6},
       {"static_spacing", K::Real, "1", "tau", "sweep: time between static configurations", 0,
        kInf, true},
+      {"stiff_point", K::Choice, "true", "",
+       "sweep: the paper's stiff point (Fig. 4 *): from the steady state at the last of "
+       "sweep_angles, k_n -> stiff_kn, k_t -> stiff_kt, dt -> dt sqrt(kn/stiff_kn) so that "
+       "contacts stay resolved, gamma unchanged; wait, average, analyse into angle_<theta>_stiff/",
+       0, 0, false, {"true", "false"}},
+      {"stiff_kn", K::Real, "2e7", "m g/d", "sweep: normal stiffness of the stiff point", 0, kInf,
+       true},
+      {"stiff_kt", K::Real, "", "m g/d",
+       "sweep: tangential stiffness of the stiff point (default 2/7 stiff_kn)", 0, kInf},
       {"analyze_every", K::Real, "2", "tau",
        "interval of analysis samples (contact + particle dump frames, CSVs; 0 = off)", 0, kInf},
       {"analyze_from", K::Real, "10", "tau",
@@ -195,17 +204,20 @@ void Settings::loadTomlText(const std::string& text, const std::string& path) {
   }
   for (const auto& [k, node] : table) {
     const std::string key(k.str());
-    std::string text;
+    std::string value;
     if (auto v = node.value<std::string>())
-      text = *v;
+      value = *v;
     else if (auto i = node.value_exact<int64_t>())
-      text = std::to_string(*i);
+      value = std::to_string(*i);
     else if (auto d = node.value_exact<double>())
-      text = fmt::format("{}", *d);
+      value = fmt::format("{}", *d);
+    else if (auto b = node.value_exact<bool>())
+      value = *b ? "true" : "false";
     else
       throw std::invalid_argument(
-          fmt::format("config {}: setting '{}' must be a number or a string", path, key));
-    set(key, text, "config " + path);
+          fmt::format("config {}: setting '{}' must be a number, a string or true/false", path,
+                      key));
+    set(key, value, "config " + path);
   }
 }
 

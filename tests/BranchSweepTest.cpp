@@ -1,0 +1,329 @@
+// The branch sweep (chute sweep --branches, chute branch, chute sweep --collect) and the stiff
+// point: a branch is the same, bit for bit, as the same angle advanced here from the source
+// state; parallel branch processes give the table that branches run one by one give; a killed
+// branch resumes bit for bit; the stiff point runs with the scaled step and stiffness; bad
+// input gives one-line errors. Everything at a tiny scale (300 spheres, short windows).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+#include "config/RunConfig.hpp"
+#include "io/Checkpoint.hpp"
+#include "protocol/StationarityTest.hpp"
+#include "sim/Observables.hpp"
+#include "sim/Simulation.hpp"
+
+namespace fs = std::filesystem;
+using namespace chute;
+
+namespace {
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::path(::testing::TempDir()) / ("chute_branch_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Result {
+  int exitCode;
+  std::string err, out;
+};
+
+Result runChute(const std::string& args) {
+  const fs::path errFile = scratch("stderr.txt"), outFile = scratch("stdout.txt");
+  const std::string cmd = std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args + " > " +
+                          outFile.string() + " 2> " + errFile.string();
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
+}
+
+void expectOneLineError(const Result& r, const std::string& mention) {
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find(mention), std::string::npos) << "stderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
+}
+
+// The quick sweep at a tiny scale: angles 24 (the source), 23, 22 (the branches), then 8
+// degrees; a flow below stop_ke counts as stopped. A few seconds in all.
+const std::string kTiny =
+    "sweep --quick --quiet --no-plots --set n=300 --set lx=5 --set ly=5 --set dt=4e-4 "
+    "--set sweep_angles=24,23,22 --set sweep_below_step=14 --set sweep_min_angle=5 "
+    "--set steady_block=1 --set steady_blocks=2 --set steady_ke_drift=0.15 "
+    "--set steady_phi_drift=0.01 --set steady_max_wait=6 --set average_time=0.4 "
+    "--set stop_ke=0.05 --set max_relax=2 --set rest_ke=1e-4 --set static_configs=1 "
+    "--set static_spacing=0.4 --set checkpoint_every=0.4";
+const std::string kNoStiff = " --set stiff_point=false";
+
+SimulationState finalState(const fs::path& folder) {
+  return readCheckpoint((folder / "final.chk").string()).state;
+}
+
+void expectSameState(const SimulationState& a, const SimulationState& b) {
+  ASSERT_EQ(a.step, b.step);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (std::size_t k = 0; k < a.particles.size(); ++k) {
+    ASSERT_EQ(a.particles.id[k], b.particles.id[k]) << k;
+    ASSERT_EQ(a.particles.x[k], b.particles.x[k]) << k;
+    ASSERT_EQ(a.particles.y[k], b.particles.y[k]) << k;
+    ASSERT_EQ(a.particles.z[k], b.particles.z[k]) << k;
+    ASSERT_EQ(a.particles.vx[k], b.particles.vx[k]) << k;
+    ASSERT_EQ(a.particles.vz[k], b.particles.vz[k]) << k;
+    ASSERT_EQ(a.particles.wy[k], b.particles.wy[k]) << k;
+  }
+  ASSERT_EQ(a.history.sx, b.history.sx);
+}
+
+nlohmann::json json(const fs::path& p) {
+  return nlohmann::json::parse(slurp(p));
+}
+
+// The table without its comment line.
+std::string tableRows(const fs::path& csv) {
+  const std::string t = slurp(csv);
+  return t.substr(t.find('\n') + 1);
+}
+} // namespace
+
+TEST(BranchSweep, ABranchIsTheSameAngleAdvancedDirectlyFromTheSourceState) {
+  const fs::path run = scratch("direct");
+  ASSERT_EQ(runChute(kTiny + kNoStiff + " --branches --prepare --out " + run.string()).exitCode, 0);
+  ASSERT_TRUE(fs::exists(run / "branch_source.chk"));
+  ASSERT_EQ(runChute("branch --quiet --no-plots " + run.string() + " --angle 22").exitCode, 0);
+  const fs::path folder = run / "angle_22.00_flowing";
+  ASSERT_TRUE(fs::exists(folder / "row.json")) << "the 22 deg branch flows";
+  for (const char* f : {"analysis.json", "gr.csv", "pzeta.csv", "thermo.csv", "summary.json"})
+    EXPECT_TRUE(fs::exists(folder / f)) << f;
+  EXPECT_FALSE(fs::exists(run / "angle_22.00_running"));
+  EXPECT_FALSE(fs::exists(folder / "checkpoint.chk"));
+
+  // The same angle here, without the protocol code: the source state, tilted to 22 degrees,
+  // advanced in blocks until the stationarity test says steady, then averaged.
+  Checkpoint src = readCheckpoint((run / "branch_source.chk").string());
+  Settings settings;
+  settings.loadTomlText(src.configToml, "branch_source.chk");
+  const RunConfig cfg = RunConfig::from(settings);
+  const TiltProtocolParams& p = cfg.protocol;
+  Simulation sim(cfg.sim, std::move(src.state));
+  sim.setTheta(22.0);
+  sim.setGlobalDamping(0.0);
+  const auto sampleSteps = std::max<std::int64_t>(1, std::llround(p.sampleEvery / cfg.sim.dt));
+  const auto perBlock = std::max<std::int64_t>(1, std::llround(p.block / p.sampleEvery));
+  StationarityTest series(p.stationarity);
+  double waited = 0;
+  bool steady = false;
+  for (;;) {
+    double ke = 0, phi = 0;
+    for (std::int64_t k = 0; k < perBlock; ++k) {
+      sim.run(sampleSteps);
+      const Observables o = measure(sim, cfg.bulk);
+      ke += o.keTrans / static_cast<double>(perBlock);
+      phi += o.phiBulk / static_cast<double>(perBlock);
+    }
+    series.add(ke, phi);
+    waited += p.block;
+    ASSERT_GE(ke, p.stopKE) << "the flow does not stop at 22 degrees";
+    if ((steady = series.verdict().steady) || waited >= p.maxWait)
+      break;
+  }
+  ASSERT_TRUE(steady);
+  const auto n = std::max<std::int64_t>(1, std::llround(p.average / p.sampleEvery));
+  std::vector<double> kes;
+  for (std::int64_t k = 0; k < n; ++k) {
+    sim.run(sampleSteps);
+    kes.push_back(measure(sim, cfg.bulk).keTrans);
+  }
+  double mean = 0;
+  for (double k : kes)
+    mean += k / static_cast<double>(kes.size());
+
+  expectSameState(finalState(folder), sim.exportState());
+  const auto row = json(folder / "row.json");
+  EXPECT_EQ(row["theta_deg"].get<double>(), 22.0);
+  EXPECT_EQ(row["state"], "flowing");
+  EXPECT_EQ(row["t_wait_tau"].get<double>(), waited);
+  EXPECT_EQ(row["configurations"].get<int>(), n);
+  EXPECT_DOUBLE_EQ(row["ke"].get<double>(), mean);
+}
+
+TEST(BranchSweep, ParallelBranchProcessesGiveTheTableOfBranchesRunOneByOne) {
+  const fs::path par = scratch("parallel");
+  ASSERT_EQ(runChute(kTiny + kNoStiff + " --branches --jobs 2 --out " + par.string()).exitCode, 0);
+  const fs::path seq = scratch("sequential");
+  ASSERT_EQ(runChute(kTiny + kNoStiff + " --branches --prepare --out " + seq.string()).exitCode, 0);
+  for (const char* a : {"23", "22"})
+    ASSERT_EQ(runChute("branch --quiet --no-plots " + seq.string() + " --angle " + a).exitCode, 0);
+  const Result collect = runChute("sweep --collect " + seq.string() + " --quiet --no-plots");
+  ASSERT_EQ(collect.exitCode, 0) << collect.err;
+
+  const std::string rows = tableRows(par / "sweep.csv");
+  std::printf("[ branches ]\n%s", rows.c_str());
+  EXPECT_EQ(rows, tableRows(seq / "sweep.csv"));
+  EXPECT_NE(rows.find("\n24,"), std::string::npos);
+  EXPECT_NE(rows.find("\n23,flowing,"), std::string::npos);
+  EXPECT_NE(rows.find("\n22,flowing,"), std::string::npos);
+  EXPECT_NE(rows.find("\n8,stopped,"), std::string::npos) << "the stop search after the branches";
+  EXPECT_NE(rows.find("\n0,static,"), std::string::npos);
+  EXPECT_EQ(slurp(par / "final.data"), slurp(seq / "final.data"));
+  EXPECT_FALSE(fs::exists(par / "angle_22.00_stiff")) << "stiff_point = false";
+  // Two jobs on two threads: one thread each.
+  EXPECT_EQ(json(par / "angle_23.00_flowing" / "summary.json")["threads"], 1);
+  EXPECT_EQ(json(par / "summary.json")["theta_r_first_stopped_deg"], 8.0);
+  // Everything is collected: a second collection has nothing to do and says so.
+  expectOneLineError(runChute("sweep --collect " + seq.string()), "collected already");
+}
+
+TEST(BranchSweep, TheStiffPointRunsWithTheScaledStepAndStiffness) {
+  const fs::path run = scratch("stiff");
+  // A serial sweep; the stiff point continues from the steady 22 degree state in this process.
+  ASSERT_EQ(
+      runChute(kTiny + " --set steady_ke_drift=100 --set steady_phi_drift=1 --out " + run.string())
+          .exitCode,
+      0);
+  const fs::path folder = run / "angle_22.00_stiff";
+  ASSERT_TRUE(fs::exists(folder / "analysis.json"));
+  const double dt = 4e-4, kn = 2e5, stiffKn = 2e7;
+  const double dtStiff = dt * std::sqrt(kn / stiffKn);
+  Settings written;
+  written.loadToml((folder / "config.toml").string());
+  EXPECT_DOUBLE_EQ(written.real("kn"), stiffKn);
+  EXPECT_DOUBLE_EQ(written.real("kt"), 2.0 / 7.0 * stiffKn);
+  EXPECT_DOUBLE_EQ(written.real("dt"), dtStiff);
+  EXPECT_DOUBLE_EQ(written.real("gamma_n"), 50.0) << "damping unchanged";
+  const auto summary = json(folder / "summary.json");
+  EXPECT_DOUBLE_EQ(summary["kn"].get<double>(), stiffKn);
+  EXPECT_DOUBLE_EQ(summary["kt"].get<double>(), 2.0 / 7.0 * stiffKn);
+  EXPECT_DOUBLE_EQ(summary["dt"].get<double>(), dtStiff);
+  // Its clock goes on from the 22 degree state: started where that angle ended.
+  const SimulationState source = readCheckpoint((run / "stiff_source.chk").string()).state;
+  const double t0 = static_cast<double>(source.step) * dt;
+  const auto row = json(folder / "row.json");
+  EXPECT_EQ(row["kind"], "stiff");
+  const double span = row["t_wait_tau"].get<double>() + 0.4; // waited + average_time
+  EXPECT_NEAR(summary["simulated_time_tau"].get<double>(), t0 + span, 1e-6);
+  // The last row of the table, marked by its kn, and the main sweep's rows before it.
+  const std::string rows = tableRows(run / "sweep.csv");
+  const std::string last = rows.substr(rows.rfind('\n', rows.size() - 2) + 1);
+  EXPECT_EQ(last.rfind("22,", 0), 0u) << last;
+  EXPECT_NE(last.find(",20000000\n"), std::string::npos) << last;
+  EXPECT_NE(rows.find("\n8,"), std::string::npos) << "the main sweep goes on below the list";
+  EXPECT_EQ(json(run / "summary.json")["angles"].back()["kind"], "stiff");
+  EXPECT_FALSE(fs::exists(run / "checkpoint.chk"));
+}
+
+TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
+  const fs::path run = scratch("pool");
+  const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1";
+  ASSERT_EQ(
+      runChute(kTiny + fast + " --branches --prepare --jobs 2 --out " + run.string()).exitCode, 0);
+  // Something in the way of the 23 degree branch: its process fails, the others go on.
+  fs::create_directories(run / "angle_23.00_flowing");
+  const Result r = runChute("resume --quiet --no-plots " + run.string());
+  expectOneLineError(r, "23 deg (exit code 1");
+  EXPECT_TRUE(fs::exists(run / "angle_22.00_flowing" / "row.json"));
+  EXPECT_TRUE(fs::exists(run / "angle_22.00_stiff" / "row.json")) << "queued after 22 degrees";
+  const auto stiff = json(run / "angle_22.00_stiff" / "summary.json");
+  EXPECT_DOUBLE_EQ(stiff["dt"].get<double>(), 4e-5);
+  EXPECT_FALSE(fs::exists(run / "summary.json")) << "not collected";
+  // Collecting now names the branch that is missing.
+  expectOneLineError(runChute("sweep --collect " + run.string()), "23 deg (not started)");
+  fs::remove(run / "angle_23.00_flowing");
+  ASSERT_EQ(runChute("resume --quiet --no-plots " + run.string()).exitCode, 0);
+  EXPECT_NE(slurp(run / "sweep.csv").find(",20000000\n"), std::string::npos);
+}
+
+TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
+  const fs::path whole = scratch("whole");
+  const std::string longer = " --set average_time=12";
+  ASSERT_EQ(runChute(kTiny + kNoStiff + longer + " --branches --prepare --out " + whole.string())
+                .exitCode,
+            0);
+  // A second run folder with the same source state.
+  const fs::path cut = scratch("cut");
+  fs::create_directories(cut);
+  fs::copy_file(whole / "branch_source.chk", cut / "branch_source.chk");
+  ASSERT_EQ(runChute("branch --quiet --no-plots " + whole.string() + " --angle 23").exitCode, 0);
+
+  const fs::path pidFile = scratch("pid");
+  ASSERT_EQ(std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY +
+                         " branch --quiet --no-plots " + cut.string() +
+                         " --angle 23 > /dev/null 2>&1 & echo $! > " + pidFile.string())
+                            .c_str()),
+            0);
+  const fs::path running = cut / "angle_23.00_running";
+  for (int k = 0; k < 600 && !fs::exists(running / "checkpoint.chk"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::mt19937 rng(std::random_device{}());
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(std::uniform_int_distribution<>(300, 900)(rng)));
+  ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0)
+      << "the branch ended before it could be killed";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(fs::exists(running / "checkpoint.chk"));
+  // The folder is taken: chute branch refuses it and points to chute resume.
+  expectOneLineError(runChute("branch " + cut.string() + " --angle 23"), "chute resume");
+  ASSERT_EQ(runChute("resume --quiet --no-plots " + running.string()).exitCode, 0);
+  const fs::path a = whole / "angle_23.00_flowing", b = cut / "angle_23.00_flowing";
+  expectSameState(finalState(a), finalState(b));
+  EXPECT_EQ(slurp(a / "row.json"), slurp(b / "row.json"));
+  EXPECT_EQ(slurp(a / "analysis.json"), slurp(b / "analysis.json"));
+  EXPECT_EQ(slurp(a / "dump.lammpstrj"), slurp(b / "dump.lammpstrj"));
+}
+
+TEST(BranchSweep, BadInputGivesOneLineErrors) {
+  const fs::path empty = scratch("empty");
+  fs::create_directories(empty);
+  expectOneLineError(runChute("branch " + empty.string() + " --angle 23"), "branch_source.chk");
+  expectOneLineError(runChute("sweep --collect " + empty.string()), "branch_source.chk");
+
+  const fs::path run = scratch("bad");
+  ASSERT_EQ(runChute(kTiny + " --set steady_max_wait=2 --branches --prepare --out " + run.string())
+                .exitCode,
+            0);
+  expectOneLineError(runChute("branch " + run.string() + " --angle 30"), "--angle '30'");
+  expectOneLineError(runChute("branch " + run.string() + " --angle 24"), "23, 22");
+  expectOneLineError(runChute("branch " + run.string() + " --angle abc"), "--angle 'abc'");
+  expectOneLineError(runChute("branch " + run.string()), "--angle");
+  expectOneLineError(runChute("branch " + run.string() + " --stiff"), "stiff_source.chk");
+  expectOneLineError(runChute("sweep --collect " + run.string()), "23 deg (not started)");
+
+  const fs::path out = scratch("never");
+  expectOneLineError(runChute("sweep --branches --jobs 0 --out " + out.string()), "--jobs");
+  expectOneLineError(runChute("sweep --branches --jobs two --out " + out.string()), "--jobs");
+  expectOneLineError(runChute("sweep --jobs 2 --out " + out.string()), "--branches");
+  expectOneLineError(runChute("sweep --branches --set sweep_angles=24 --out " + out.string()),
+                     "'sweep_angles'");
+  expectOneLineError(runChute("sweep --set stiff_point=maybe --out " + out.string()),
+                     "'stiff_point'");
+  expectOneLineError(runChute("sweep --set stiff_kn=0 --out " + out.string()), "'stiff_kn'");
+  expectOneLineError(runChute("sweep --set stiff_kn=1e-3 --out " + out.string()), "'stiff_kn'");
+  expectOneLineError(runChute("sweep --collect " + run.string() + " --set n=10"), "--collect");
+  EXPECT_FALSE(fs::exists(out)) << "nothing is written for rejected input";
+
+  const fs::path toml = scratch("stiff.toml");
+  std::ofstream(toml) << "stiff_point = false\nstiff_kn = 3e7\n";
+  Settings s;
+  s.loadToml(toml.string());
+  EXPECT_EQ(s.text("stiff_point"), "false") << "a TOML boolean";
+  const Result help = runChute("--help");
+  for (const char* key : {"stiff_point", "stiff_kn", "stiff_kt"})
+    EXPECT_NE(help.out.find(std::string("  ") + key + " "), std::string::npos) << key;
+  EXPECT_NE(help.out.find("sqrt(kn/stiff_kn)"), std::string::npos);
+}
