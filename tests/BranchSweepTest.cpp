@@ -287,6 +287,29 @@ TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
   EXPECT_EQ(slurp(a / "dump.lammpstrj"), slurp(b / "dump.lammpstrj"));
 }
 
+TEST(BranchSweep, ASweepKilledWhileItsBranchesRunResumesToTheSameTable) {
+  const std::string args = kTiny + kNoStiff + " --set average_time=6 --branches --jobs 2 --out ";
+  const fs::path whole = scratch("sweepwhole");
+  ASSERT_EQ(runChute(args + whole.string()).exitCode, 0);
+  const fs::path cut = scratch("sweepcut"), pidFile = scratch("sweeppid");
+  ASSERT_EQ(std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args +
+                         cut.string() + " > /dev/null 2>&1 & echo $! > " + pidFile.string())
+                            .c_str()),
+            0);
+  for (int k = 0; k < 1500 && !fs::exists(cut / "branch_source.chk"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::mt19937 rng(std::random_device{}());
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(std::uniform_int_distribution<>(300, 1000)(rng)));
+  // The parent only: its branch processes follow it (they die with their parent).
+  ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_FALSE(fs::exists(cut / "summary.json")) << "killed before the end";
+  ASSERT_EQ(runChute("resume --quiet --no-plots " + cut.string()).exitCode, 0);
+  EXPECT_EQ(tableRows(cut / "sweep.csv"), tableRows(whole / "sweep.csv"));
+  EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
+}
+
 TEST(BranchSweep, BadInputGivesOneLineErrors) {
   const fs::path empty = scratch("empty");
   fs::create_directories(empty);

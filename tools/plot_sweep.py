@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Draws the paper's Figures 1-5 from a `chute sweep` folder: phi and KE against theta (fig1),
 P(f) with its small-force inset (fig2), g(r) with the second-peak inset (fig3), n_c, z_c, s_c
-against theta with the isostatic values (fig4) and P(zeta) (fig5), as RUN_DIR/fig*.png."""
+against theta with the isostatic values (fig4) and P(zeta) (fig5), as RUN_DIR/fig*.png.
+The stiff point (the sweep.csv row whose kn differs from the sweep's, paper Fig. 4 "*") is drawn
+as a star in fig1 and fig4. Folders of branches still running are left out."""
 import csv
 import glob
 import math
@@ -34,6 +36,8 @@ def angle_folders(run):
     out = []
     for d in sorted(glob.glob(os.path.join(run, "angle_*"))):
         parts = os.path.basename(d).split("_")
+        if len(parts) < 3 or parts[2].endswith("running"):
+            continue
         out.append((float(parts[1]), parts[2], d))
     return sorted(out, key=lambda t: -t[0])
 
@@ -56,12 +60,21 @@ def main():
         table = rows(os.path.join(run, "sweep.csv"))
     except OSError as e:
         sys.exit(f"plot_sweep.py: cannot read {run}/sweep.csv: {e.strerror}")
+    # The stiff point: a row measured with another kn than the sweep's (its first row).
+    main_kn = num(table[0].get("kn")) if table else math.nan
+    stiff = [r for r in table if not math.isnan(main_kn) and num(r.get("kn")) != main_kn]
+    table = [r for r in table if r not in stiff]
     flowing = [r for r in table if r["state"] in ("flowing", "unsteady")]
     static = [r for r in table if r["state"] in ("stopped", "static")]
+    star = dict(marker="*", ms=14, ls="none", mfc="gold", mec="k")
+    stiff_label = f"$k_n$ = {num(stiff[0]['kn']):.0e} mg/d" if stiff else ""
 
     fig, ax = plt.subplots(2, 1, figsize=(5, 6), sharex=True)
     ax[0].errorbar(column(flowing, "theta"), column(flowing, "phi"), column(flowing, "phi_err"), fmt="o-")
     ax[0].errorbar(column(static, "theta"), column(static, "phi"), column(static, "phi_err"), fmt="s", label="static")
+    if stiff:
+        ax[0].plot(column(stiff, "theta"), column(stiff, "phi"), label=stiff_label, **star)
+        ax[1].plot(column(stiff, "theta"), column(stiff, "ke"), **star)
     ax[0].set_ylabel(r"$\phi$")
     ax[0].legend()
     ax[1].semilogy(column(flowing, "theta"), column(flowing, "ke"), "o-")
@@ -111,6 +124,11 @@ def main():
     a.set_xlabel(r"$\theta$ (degrees)")
     b = a.twinx()
     b.errorbar(th, column(table, "n_c"), column(table, "n_c_err"), fmt="s", c="C3", label="$n_c$")
+    if stiff:
+        st = column(stiff, "theta")
+        a.plot(st, column(stiff, "z_c"), label=f"* {stiff_label}", **star)
+        a.plot(st, column(stiff, "s_c"), **star)
+        b.plot(st, column(stiff, "n_c"), **star)
     b.set_ylabel("$n_c$")
     a.legend(loc="upper left")
     fig.tight_layout()

@@ -140,7 +140,7 @@ void writeSweepTable(const std::string& runDir, const std::vector<SweepRow>& row
          "s_c_err,kn\n";
     for (const SweepRow& row : rows) {
       const AngleResult& r = row.r;
-      o << fmt::format("{},{},{},{:.8g},{:.3g},{:.6f},{:.2g},{},{:.5f},{:.2g},{:.5f},{:.2g},{:.5f},"
+      o << fmt::format("{},{},{:.6g},{:.8g},{:.3g},{:.6f},{:.2g},{},{:.5f},{:.2g},{:.5f},{:.2g},{:.5f},"
                        "{:.2g},{}\n",
                        r.thetaDeg, toString(r.state), r.tSteady, r.ke, r.keErr, r.phi, r.phiErr,
                        r.configurations, row.zc.value, row.zc.error, row.nc.value, row.nc.error,
