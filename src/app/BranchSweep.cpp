@@ -583,7 +583,13 @@ int collectInto(const fs::path& root, const RunOptions& optIn) {
 
   // The stop search continues serially from the last angle's end state; if a branch stopped,
   // the highest stopped pile is tilted to zero instead.
-  const std::vector<SweepRow> main = rowsOfKind(rows, false);
+  // The rows of the listed angles (the source and the branches); folders a killed earlier
+  // attempt at the stop search may have left are not among them.
+  std::vector<SweepRow> main;
+  for (const auto& r : rowsOfKind(rows, false))
+    for (double a : src.cfg.protocol.flowAngles)
+      if (r.r.thetaDeg == a && r.r.state != AngleState::Static)
+        main.push_back(r);
   std::vector<AngleResult> done;
   for (const auto& r : main)
     done.push_back(r.r);
