@@ -62,13 +62,14 @@ void expectOneLineError(const Result& r, const std::string& mention) {
 }
 
 // The quick sweep at a tiny scale: angles 24 (the source), 23, 22 (the branches), then 8
-// degrees; a flow below stop_ke counts as stopped. A few seconds in all.
+// degrees; a flow below stop_ke counts as stopped. A few seconds in all. (The physics is not the
+// point: the pile is still landing when the branches start.)
 const std::string kTiny =
     "sweep --quick --quiet --no-plots --set n=300 --set lx=5 --set ly=5 --set dt=4e-4 "
     "--set sweep_angles=24,23,22 --set sweep_below_step=14 --set sweep_min_angle=5 "
     "--set steady_block=1 --set steady_blocks=2 --set steady_ke_drift=0.15 "
-    "--set steady_phi_drift=0.01 --set steady_max_wait=6 --set average_time=0.4 "
-    "--set stop_ke=0.05 --set max_relax=2 --set rest_ke=1e-4 --set static_configs=1 "
+    "--set steady_phi_drift=0.01 --set steady_max_wait=4 --set average_time=0.4 "
+    "--set stop_ke=0.1 --set max_relax=1 --set rest_ke=1e-4 --set static_configs=1 "
     "--set static_spacing=0.4 --set checkpoint_every=0.4";
 const std::string kNoStiff = " --set stiff_point=false";
 
@@ -163,6 +164,22 @@ TEST(BranchSweep, ABranchIsTheSameAngleAdvancedDirectlyFromTheSourceState) {
   EXPECT_DOUBLE_EQ(row["ke"].get<double>(), mean);
 }
 
+TEST(BranchSweep, TheFirstBranchIsTheSerialSweepsNextAngleBitForBit) {
+  // The serial sweep's 23 degrees starts from the end of 24 degrees: the source state.
+  const std::string fast = kNoStiff + " --set steady_ke_drift=100 --set steady_phi_drift=1";
+  const fs::path serial = scratch("serial");
+  ASSERT_EQ(runChute(kTiny + fast + " --out " + serial.string()).exitCode, 0);
+  const fs::path run = scratch("first");
+  ASSERT_EQ(runChute(kTiny + fast + " --branches --prepare --out " + run.string()).exitCode, 0);
+  ASSERT_EQ(runChute("branch --quiet --no-plots " + run.string() + " --angle 23").exitCode, 0);
+  const fs::path a = serial / "angle_23.00_flowing", b = run / "angle_23.00_flowing";
+  ASSERT_TRUE(fs::exists(a / "row.json"));
+  for (const auto& f : fs::directory_iterator(a))
+    EXPECT_EQ(slurp(f.path()), slurp(b / f.path().filename())) << f.path().filename();
+  EXPECT_EQ(slurp(serial / "angle_24.00_flowing" / "row.json"),
+            slurp(run / "angle_24.00_flowing" / "row.json"));
+}
+
 TEST(BranchSweep, ParallelBranchProcessesGiveTheTableOfBranchesRunOneByOne) {
   const fs::path par = scratch("parallel");
   ASSERT_EQ(runChute(kTiny + kNoStiff + " --branches --jobs 2 --out " + par.string()).exitCode, 0);
@@ -193,13 +210,13 @@ TEST(BranchSweep, ParallelBranchProcessesGiveTheTableOfBranchesRunOneByOne) {
 TEST(BranchSweep, TheStiffPointRunsWithTheScaledStepAndStiffness) {
   const fs::path run = scratch("stiff");
   // A serial sweep; the stiff point continues from the steady 22 degree state in this process.
-  ASSERT_EQ(
-      runChute(kTiny + " --set steady_ke_drift=100 --set steady_phi_drift=1 --out " + run.string())
-          .exitCode,
-      0);
+  // (A stiff_kn below the paper's keeps the test short; the next test runs the default 2e7.)
+  const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
+                           "--set stiff_kn=5e6";
+  ASSERT_EQ(runChute(kTiny + fast + " --out " + run.string()).exitCode, 0);
   const fs::path folder = run / "angle_22.00_stiff";
   ASSERT_TRUE(fs::exists(folder / "analysis.json"));
-  const double dt = 4e-4, kn = 2e5, stiffKn = 2e7;
+  const double dt = 4e-4, kn = 2e5, stiffKn = 5e6;
   const double dtStiff = dt * std::sqrt(kn / stiffKn);
   Settings written;
   written.loadToml((folder / "config.toml").string());
@@ -222,7 +239,7 @@ TEST(BranchSweep, TheStiffPointRunsWithTheScaledStepAndStiffness) {
   const std::string rows = tableRows(run / "sweep.csv");
   const std::string last = rows.substr(rows.rfind('\n', rows.size() - 2) + 1);
   EXPECT_EQ(last.rfind("22,", 0), 0u) << last;
-  EXPECT_NE(last.find(",20000000\n"), std::string::npos) << last;
+  EXPECT_NE(last.find(",5000000\n"), std::string::npos) << last;
   EXPECT_NE(rows.find("\n8,"), std::string::npos) << "the main sweep goes on below the list";
   EXPECT_EQ(json(run / "summary.json")["angles"].back()["kind"], "stiff");
   EXPECT_FALSE(fs::exists(run / "checkpoint.chk"));
@@ -251,7 +268,7 @@ TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
 
 TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
   const fs::path whole = scratch("whole");
-  const std::string longer = " --set average_time=12";
+  const std::string longer = " --set average_time=8";
   ASSERT_EQ(runChute(kTiny + kNoStiff + longer + " --branches --prepare --out " + whole.string())
                 .exitCode,
             0);
@@ -288,7 +305,7 @@ TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
 }
 
 TEST(BranchSweep, ASweepKilledWhileItsBranchesRunResumesToTheSameTable) {
-  const std::string args = kTiny + kNoStiff + " --set average_time=6 --branches --jobs 2 --out ";
+  const std::string args = kTiny + kNoStiff + " --set average_time=3 --branches --jobs 2 --out ";
   const fs::path whole = scratch("sweepwhole");
   ASSERT_EQ(runChute(args + whole.string()).exitCode, 0);
   const fs::path cut = scratch("sweepcut"), pidFile = scratch("sweeppid");

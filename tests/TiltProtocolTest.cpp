@@ -132,15 +132,35 @@ TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
   }
 }
 
-TEST(TiltProtocol, UsesItsStationaritySettings) {
-  // steady_blocks = 2 with a drift allowance nothing exceeds: steady after exactly two blocks
-  // (the default test would need five).
+namespace {
+// A pile just built, still falling onto the bed (enough for tests of the protocol's mechanics),
+// at a step four times the default: a fraction of a second a protocol.
+Simulation fallingPile() {
+  Settings s;
+  for (const char* kv : {"n=200", "lx=5", "ly=5", "dt=4e-4", "seed=7"})
+    s.setAssignment(kv);
+  RunConfig cfg = RunConfig::from(s);
+  cfg.sim.thetaDeg = 24.0;
+  return Simulation(cfg.sim, makeInitialState(cfg));
+}
+
+TiltProtocolParams mechanicsParams() {
   TiltProtocolParams p = quickParams();
-  p.minAngle = 10; // 24 deg only: the next angle, 8 deg, is below it
+  p.block = 0.4;
+  p.average = 0.4;
   p.stationarity.blocks = 2;
   p.stationarity.keDrift = 100;
   p.stationarity.phiDrift = 1;
-  Simulation sim(test::densePile().params(), test::densePile().particles());
+  return p;
+}
+} // namespace
+
+TEST(TiltProtocol, UsesItsStationaritySettings) {
+  // steady_blocks = 2 with a drift allowance nothing exceeds: steady after exactly two blocks
+  // (the default test would need five).
+  TiltProtocolParams p = mechanicsParams();
+  p.minAngle = 10; // 24 deg only: the next angle, 8 deg, is below it
+  Simulation sim = fallingPile();
   RecordingHost host;
   TiltProtocol protocol(p, BulkRegion{1.0, 1.0});
   protocol.run(sim, host);
@@ -150,26 +170,23 @@ TEST(TiltProtocol, UsesItsStationaritySettings) {
 }
 
 TEST(TiltProtocol, ABranchFromTheSourceStateRepeatsTheSerialSweepsNextAngle) {
-  TiltProtocolParams p = quickParams();
+  TiltProtocolParams p = mechanicsParams();
   p.flowAngles = {24, 22};
   p.minAngle = 22; // nothing below the list
-  p.stationarity.blocks = 2;
-  p.stationarity.keDrift = 100;
-  p.stationarity.phiDrift = 1;
   // Serial: 24 then 22 in one protocol.
-  Simulation serial(test::densePile().params(), test::densePile().particles());
+  Simulation serial = fallingPile();
   RecordingHost a;
   TiltProtocol whole(p, BulkRegion{1.0, 1.0});
   whole.run(serial, a);
   ASSERT_EQ(a.rows.size(), 2u);
   // Source stage: 24 only; then the 22 degree branch from its exported state.
-  Simulation source(test::densePile().params(), test::densePile().particles());
+  Simulation source = fallingPile();
   RecordingHost b;
   TiltProtocol first(p, BulkRegion{1.0, 1.0});
   first.stopAfter(0);
   first.run(source, b);
   ASSERT_EQ(first.results().size(), 1u);
-  Simulation branch(test::densePile().params(), source.exportState());
+  Simulation branch(source.params(), source.exportState());
   RecordingHost c;
   TiltProtocol one(p, BulkRegion{1.0, 1.0});
   one.startAt(1);
