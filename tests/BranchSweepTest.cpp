@@ -344,6 +344,16 @@ TEST(BranchSweep, BadInputGivesOneLineErrors) {
   expectOneLineError(runChute("branch " + run.string() + " --stiff"), "stiff_source.chk");
   expectOneLineError(runChute("sweep --collect " + run.string()), "23 deg (not started)");
 
+  // A folder another process holds (here flock(1) around the command) is left alone.
+  if (std::system("command -v flock > /dev/null 2>&1") == 0) {
+    const fs::path err = scratch("lock.txt");
+    const int status = std::system(("flock " + (run / ".chute.lock").string() + " " + CHUTE_BINARY +
+                                    " sweep --collect " + run.string() + " 2> " + err.string())
+                                       .c_str());
+    EXPECT_NE(WEXITSTATUS(status), 0);
+    EXPECT_NE(slurp(err).find("in use by another chute process"), std::string::npos) << slurp(err);
+  }
+
   const fs::path out = scratch("never");
   expectOneLineError(runChute("sweep --branches --jobs 0 --out " + out.string()), "--jobs");
   expectOneLineError(runChute("sweep --branches --jobs two --out " + out.string()), "--jobs");

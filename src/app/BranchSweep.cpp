@@ -215,6 +215,7 @@ SweepRow runBranchFresh(const fs::path& root, const Job& job, const RunOptions& 
   RunOptions opt = optIn;
   opt.outDir = work.string();
   prepareRunFolder(opt.outDir);
+  const FolderLock lock(opt.outDir);
   writeFileAtomically((work / "config.toml").string(),
                       [&](std::ostream& o) { o << settings.toToml(); });
 
@@ -251,6 +252,7 @@ SweepRow resumeBranch(const fs::path& work, Checkpoint c, const Job& jobIn,
   job.theta = protocol.angleAt(job.index);
   RunOptions opt = optIn;
   opt.outDir = work.string();
+  const FolderLock lock(opt.outDir);
   cutOutputsToCheckpoint(opt.outDir, c);
   Simulation sim(cfg.sim, std::move(c.state));
   if (!opt.quiet)
@@ -635,6 +637,7 @@ int branchSweepCommand(Settings& settings, const RunOptions& opt, BranchSweepOpt
           settings.text("sweep_angles")));
   }
   PreparedRun p = prepareRun(settings, opt);
+  const FolderLock lock(opt.outDir);
   const fs::path root = cleanPath(opt.outDir);
   writeFileAtomically((root / kBranchesFile).string(), [&](std::ostream& o) {
     o << nlohmann::json{{"jobs", branch.jobs}, {"prepare_only", branch.prepareOnly}}.dump(2)
@@ -693,7 +696,16 @@ int branchCommand(const std::string& runDir, const std::string& angle, bool stif
 }
 
 int collectCommand(const std::string& runDir, const RunOptions& opt) {
+  if (!fs::is_directory(runDir))
+    throw std::runtime_error(fmt::format("--collect {}: not a folder", runDir));
+  const FolderLock lock(runDir);
   return collectInto(cleanPath(runDir), opt);
+}
+
+bool isBranchFolder(const std::string& dir) {
+  const std::string name = cleanPath(dir).filename().string();
+  return name.rfind("angle_", 0) == 0 && name.size() > 7 &&
+         name.compare(name.size() - 7, 7, "running") == 0;
 }
 
 std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const RunOptions& opt) {
@@ -740,8 +752,7 @@ int resumeBranchSweepCheckpoint(const std::string& runDir, Checkpoint c, const s
 bool resumeBranchSweepWithoutCheckpoint(const std::string& runDir, const RunOptions& opt,
                                         int& exitCode) {
   const fs::path dir = cleanPath(runDir);
-  const std::string name = dir.filename().string();
-  const bool running = name.size() > 7 && name.compare(name.size() - 7, 7, "running") == 0;
+  const bool running = isBranchFolder(runDir);
   if (running && fs::exists(dir / kRowFile)) { // finished, killed before its rename
     commitBranchFolder(parentOf(dir), dir, readRowFile((dir / kRowFile).string()));
     exitCode = 0;

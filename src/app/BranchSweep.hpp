@@ -44,6 +44,9 @@ int collectCommand(const std::string& runDir, const RunOptions& options);
 // when the sweep's last listed angle never flowed (no stiff_source.chk).
 std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const RunOptions& options);
 
+// A branch's folder while it runs: angle_<theta>_running or angle_<theta>_stiff-running.
+bool isBranchFolder(const std::string& dir);
+
 // For chute resume: a checkpoint whose tag names a branch-sweep stage.
 int resumeBranchSweepCheckpoint(const std::string& runDir, Checkpoint checkpoint,
                                 const std::string& tag, const std::string& protocolState,

@@ -3,13 +3,19 @@
 
 #include "app/BranchSweep.hpp"
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -105,6 +111,23 @@ void prepareRunFolder(const std::string& dir) {
   fs::create_directories(dir, ec);
   if (ec)
     throw std::runtime_error(fmt::format("--out {}: cannot create folder: {}", dir, ec.message()));
+}
+
+FolderLock::FolderLock(const std::string& dir) {
+  const std::string path = (fs::path(dir) / ".chute.lock").string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw std::runtime_error(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    throw std::runtime_error(
+        fmt::format("{}: in use by another chute process (it holds {})", dir, path));
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0)
+    ::close(fd_); // releases the lock
 }
 
 RunSession::RunSession(Settings settings, RunConfig cfg, RunOptions opt, Mode mode, Start start,
@@ -406,6 +429,7 @@ void cutOutputsToCheckpoint(const std::string& dirName, const Checkpoint& c) {
 
 int runCommand(Settings& settings, const RunOptions& opt) {
   PreparedRun p = prepareRun(settings, opt);
+  const FolderLock lock(opt.outDir);
   Simulation sim(p.cfg.sim, std::move(p.initial));
   const std::int64_t steps = std::llround(p.cfg.time / p.cfg.sim.dt);
   RunSession session(settings, p.cfg, opt, RunSession::Mode::Run, RunSession::Start::Fresh, steps);
@@ -430,6 +454,7 @@ void finishSerialSweep(Simulation& sim, TiltProtocol& protocol, RunSession& sess
 
 int sweepCommand(Settings& settings, const RunOptions& opt) {
   PreparedRun p = prepareRun(settings, opt);
+  const FolderLock lock(opt.outDir);
   p.cfg.sim.thetaDeg = p.cfg.protocol.flowAngles.front();
   Simulation sim(p.cfg.sim, std::move(p.initial));
   RunSession session(settings, p.cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Fresh, 0);
@@ -447,6 +472,11 @@ int resumeCommand(const std::string& runDir, const RunOptions& optIn) {
   const fs::path dir(runDir);
   RunOptions opt = optIn;
   opt.outDir = runDir;
+  // A branch's folder is locked by the branch code itself.
+  std::optional<FolderLock> lock;
+  if (!isBranchFolder(runDir) &&
+      (fs::exists(dir / kCheckpoint) || fs::exists(dir / kBranchSourceFile)))
+    lock.emplace(runDir);
   // Branch sweeps between their stages and finished branches not yet renamed have no checkpoint.
   if (!fs::exists(dir / kCheckpoint))
     if (int rc = 0; resumeBranchSweepWithoutCheckpoint(runDir, opt, rc))

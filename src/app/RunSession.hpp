@@ -103,6 +103,20 @@ private:
 // Creates dir (and parents); throws when it exists and is not empty, so nothing is overwritten.
 void prepareRunFolder(const std::string& dir);
 
+// An advisory lock on a run folder (flock on dir/.chute.lock), held while this object lives and
+// released by the system when the process dies: two processes never write one folder (say a
+// `chute resume` started while the sweep it resumes still runs). Throws naming the folder.
+class FolderLock {
+public:
+  explicit FolderLock(const std::string& dir);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+private:
+  int fd_ = -1;
+};
+
 // A new run folder with config.toml, and the initial state (built, or read from init).
 struct PreparedRun {
   RunConfig cfg;
