@@ -131,3 +131,75 @@ TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
     EXPECT_EQ(protocol.results().back().ke, plain.rows.back().ke);
   }
 }
+
+namespace {
+// A pile just built, still falling onto the bed (enough for tests of the protocol's mechanics),
+// at a step four times the default: a fraction of a second a protocol.
+Simulation fallingPile() {
+  Settings s;
+  for (const char* kv : {"n=200", "lx=5", "ly=5", "dt=4e-4", "seed=7"})
+    s.setAssignment(kv);
+  RunConfig cfg = RunConfig::from(s);
+  cfg.sim.thetaDeg = 24.0;
+  return Simulation(cfg.sim, makeInitialState(cfg));
+}
+
+TiltProtocolParams mechanicsParams() {
+  TiltProtocolParams p = quickParams();
+  p.block = 0.4;
+  p.average = 0.4;
+  p.stationarity.blocks = 2;
+  p.stationarity.keDrift = 100;
+  p.stationarity.phiDrift = 1;
+  return p;
+}
+} // namespace
+
+TEST(TiltProtocol, UsesItsStationaritySettings) {
+  // steady_blocks = 2 with a drift allowance nothing exceeds: steady after exactly two blocks
+  // (the default test would need five).
+  TiltProtocolParams p = mechanicsParams();
+  p.minAngle = 10; // 24 deg only: the next angle, 8 deg, is below it
+  Simulation sim = fallingPile();
+  RecordingHost host;
+  TiltProtocol protocol(p, BulkRegion{1.0, 1.0});
+  protocol.run(sim, host);
+  ASSERT_EQ(host.rows.size(), 1u);
+  EXPECT_EQ(host.rows[0].state, AngleState::Flowing);
+  EXPECT_EQ(host.rows[0].tSteady, 2 * p.block);
+}
+
+TEST(TiltProtocol, ABranchFromTheSourceStateRepeatsTheSerialSweepsNextAngle) {
+  TiltProtocolParams p = mechanicsParams();
+  p.flowAngles = {24, 22};
+  p.minAngle = 22; // nothing below the list
+  // Serial: 24 then 22 in one protocol.
+  Simulation serial = fallingPile();
+  RecordingHost a;
+  TiltProtocol whole(p, BulkRegion{1.0, 1.0});
+  whole.run(serial, a);
+  ASSERT_EQ(a.rows.size(), 2u);
+  // Source stage: 24 only; then the 22 degree branch from its exported state.
+  Simulation source = fallingPile();
+  RecordingHost b;
+  TiltProtocol first(p, BulkRegion{1.0, 1.0});
+  first.stopAfter(0);
+  first.run(source, b);
+  ASSERT_EQ(first.results().size(), 1u);
+  Simulation branch(source.params(), source.exportState());
+  RecordingHost c;
+  TiltProtocol one(p, BulkRegion{1.0, 1.0});
+  one.startAt(1);
+  one.stopAfter(1);
+  EXPECT_EQ(one.angleAt(1), 22.0);
+  one.run(branch, c);
+  ASSERT_EQ(c.rows.size(), 1u);
+  EXPECT_EQ(c.rows[0].thetaDeg, 22.0);
+  EXPECT_EQ(c.rows[0].ke, a.rows[1].ke);
+  EXPECT_EQ(c.rows[0].phi, a.rows[1].phi);
+  EXPECT_EQ(branch.stepCount(), serial.stepCount());
+  for (std::size_t k = 0; k < serial.particles().size(); ++k) {
+    ASSERT_EQ(branch.particles().x[k], serial.particles().x[k]);
+    ASSERT_EQ(branch.particles().wy[k], serial.particles().wy[k]);
+  }
+}
