@@ -1,5 +1,5 @@
-// The hot loop of the force computation: per-pair contact forces summed onto the particles
-// colour by colour.
+// The hot loop of the force computation: per-pair contact forces summed onto the particles block
+// by block, with SIMD over the coloured groups inside a block.
 #pragma once
 
 #include <vector>
@@ -18,7 +18,7 @@ struct PairForceArrays {
   AlignedVector<double> fx, fy, fz, tx, ty, tz;
   // Scratch kept between steps so the hot path allocates nothing: the touching pairs of the last
   // evaluation, each thread block's candidates, and the blocks' offsets in the compact list.
-  // The touching pairs are active[0 .. touchingPairs), ascending.
+  // The touching pairs are active[0 .. touchingPairs), ascending; flag[k] is 1 if pair k touches.
   AlignedVector<std::uint32_t> active, candidates, flag;
   std::vector<std::uint32_t> threadOffsets;
   std::size_t touchingPairs = 0;
@@ -27,14 +27,15 @@ struct PairForceArrays {
 
 // The contact forces of a step: evaluates the law for every pair, advances its history, stores
 // each touching pair's force in `pairs`, and overwrites store.f and store.t with their sums.
-// The sum follows the list's coloured blocks and groups (see VerletList): threads and SIMD lanes
+// The sum follows the list's blocks and coloured groups (see VerletList): threads and SIMD lanes
 // add to disjoint particles without atomics, and each particle adds its pairs in an order fixed
 // by the list, the same for any thread count.
 void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& pairs);
 
-// The mixed-precision study: separations and all sums in double, the law itself in float
-// (8 SIMD lanes instead of 4). Benchmarked and tested for accuracy; not used by the program.
+// The mixed-precision study: separations and all sums in double, the law itself in float.
+// Benchmarked only (BM_ContactForcesPrecision: about 3% faster, so not adopted and not used by
+// the program).
 void computeContactForcesFloatLaw(const ContactLaw& law, ParticleStore& store,
                                   const PeriodicBox& box, const VerletList& list,
                                   ContactHistory& history, PairForceArrays& pairs);

@@ -53,7 +53,7 @@ struct ContactLaw {
 // follows LAMMPS pair gran/hertz/history so that the two codes agree to round-off.
 // touching/plastic are written as 0 or 1. Reads: in, law. Writes: out, s*, touching, plastic.
 // Real = float is the mixed-precision variant (separations are formed in double by the caller,
-// the law runs in float); it is benchmarked, not used by the program.
+// the law runs in float); it is benchmarked only, not used by the program.
 template <class Real>
 [[gnu::always_inline]] inline void evaluateContactAs(const ContactLaw& law, const ContactInput& in,
                                                      double& sx, double& sy, double& sz,
