@@ -13,27 +13,18 @@
 #include <nlohmann/json.hpp>
 
 #include "io/LammpsData.hpp"
+#include "ScratchFiles.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
+using chute::test::slurp;
 struct Result {
   int exitCode;
   std::string err, out;
 };
 
-fs::path scratch(const std::string& name) {
-  fs::path p = fs::path(::testing::TempDir()) / ("chute_analyze_" + name);
-  fs::remove_all(p);
-  return p;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_analyze_", name); }
 
 // Serial, as in AnalysisTestSupport.hpp: two threads on a shared two-core machine wait at
 // every barrier; the run does not depend on the thread count.

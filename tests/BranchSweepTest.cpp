@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ScratchFiles.hpp"
 #include "config/RunConfig.hpp"
 #include "io/Checkpoint.hpp"
 #include "protocol/StationarityTest.hpp"
@@ -29,18 +30,8 @@ namespace fs = std::filesystem;
 using namespace chute;
 
 namespace {
-fs::path scratch(const std::string& name) {
-  fs::path p = fs::path(::testing::TempDir()) / ("chute_branch_" + name);
-  fs::remove_all(p);
-  return p;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using chute::test::slurp;
+fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_branch_", name); }
 
 struct Result {
   int exitCode;

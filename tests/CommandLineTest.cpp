@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 
 #include "io/LammpsData.hpp"
+#include "ScratchFiles.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,11 +21,7 @@ struct Result {
   std::string out;
 };
 
-fs::path scratch(const std::string& name) {
-  fs::path p = fs::path(::testing::TempDir()) / ("chute_cli_" + name);
-  fs::remove_all(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_cli_", name); }
 
 Result runChute(const std::string& args) {
   const fs::path errFile = scratch("stderr.txt"), outFile = scratch("stdout.txt");

@@ -12,21 +12,13 @@
 
 #include <signal.h>
 
+#include "ScratchFiles.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-fs::path scratch(const std::string& name) {
-  fs::path p = fs::path(::testing::TempDir()) / ("chute_resume_" + name);
-  fs::remove_all(p);
-  return p;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using chute::test::slurp;
+fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_resume_", name); }
 
 // thermo.csv without its last column (steps per wall-clock second, which no rerun repeats).
 std::string thermoWithoutRate(const fs::path& p) {

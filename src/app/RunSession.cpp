@@ -191,14 +191,23 @@ void RunSession::sample(const Simulation& sim, double thetaDeg, AngleState) {
   angleAnalysis_->add(takeSnapshot(sim));
 }
 
-void RunSession::angleDone(const AngleResult& r) {
+SweepRow RunSession::rowFor(const AngleResult& r) const {
   SweepRow row;
   row.r = r;
   row.kind = rowKind_;
   row.kn = cfg_.sim.contact.kn;
   row.folder = angleFolderName(row);
+  return row;
+}
+
+std::filesystem::path RunSession::folderOf(const SweepRow& row) const {
   // A branch's folder is its angle folder; a sweep has one folder an angle inside its own.
-  const fs::path folder = mode_ == Mode::Branch ? fs::path(dir_) : fs::path(dir_) / row.folder;
+  return mode_ == Mode::Branch ? fs::path(dir_) : fs::path(dir_) / row.folder;
+}
+
+void RunSession::angleDone(const AngleResult& r) {
+  SweepRow row = rowFor(r);
+  const fs::path folder = folderOf(row);
   fs::create_directories(folder);
   if (angleAnalysis_ && angleAnalysis_->frames() > 0) {
     const AnalysisResults res = angleAnalysis_->results();
@@ -244,12 +253,8 @@ void RunSession::addRow(const SweepRow& row) {
 void RunSession::restoreRows(const std::vector<AngleResult>& rows) {
   rows_.clear();
   for (const AngleResult& r : rows) {
-    SweepRow row;
-    row.r = r;
-    row.kind = rowKind_;
-    row.kn = cfg_.sim.contact.kn;
-    row.folder = angleFolderName(row);
-    const fs::path folder = mode_ == Mode::Branch ? fs::path(dir_) : fs::path(dir_) / row.folder;
+    SweepRow row = rowFor(r);
+    const fs::path folder = folderOf(row);
     if (fs::exists(folder / kRowFile)) {
       row = readRowFile((folder / kRowFile).string());
     } else {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -75,6 +76,8 @@ public:
   const std::string& checkpointTag() const { return tag_; }
 
 private:
+  SweepRow rowFor(const AngleResult& r) const; // this session's row of an angle's result
+  std::filesystem::path folderOf(const SweepRow& row) const;
   void writeCheckpoint(const Simulation& sim, const std::string& protocolState);
 
   Settings settings_;
