@@ -24,7 +24,7 @@ void accumulateAtomic(const VerletList& list, const PairForceArrays& pairs, Part
     for (std::ptrdiff_t m = 0; m < touching; ++m) {
       const std::uint32_t k = pairs.active[m], a = list.i[k], b = list.j[k];
       for (int c = 0; c < 6; ++c) {
-        const double v = pf[c][k];
+        const double v = pf[c][m];
 #pragma omp atomic
         f[c][a] += v;
         const double w = c < 3 ? -v : v; // forces are opposite, torques (equal radii) equal
@@ -55,7 +55,7 @@ void accumulatePrivate(const VerletList& list, const PairForceArrays& pairs, Par
     for (std::ptrdiff_t m = 0; m < touching; ++m) {
       const std::uint32_t k = pairs.active[m], a = list.i[k], b = list.j[k];
       for (std::size_t c = 0; c < 6; ++c) {
-        const double v = pf[c][k];
+        const double v = pf[c][m];
         mine[c * n + a] += v;
         mine[c * n + b] += c < 3 ? -v : v;
       }
@@ -95,9 +95,8 @@ GatherIndex buildGatherIndex(const VerletList& list, std::size_t n) {
   return g;
 }
 
-void accumulateGather(const VerletList& list, const GatherIndex& g, const ContactHistory& history,
+void accumulateGather(const VerletList& list, const GatherIndex& g,
                       const PairForceArrays& pairs, ParticleStore& store) {
-  const double* on = history.touching.data();
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
   const std::size_t half = list.size();
 #pragma omp parallel for schedule(static)
@@ -105,17 +104,19 @@ void accumulateGather(const VerletList& list, const GatherIndex& g, const Contac
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
     for (std::uint32_t m = g.firstBegin[p]; m < g.firstBegin[p + 1]; ++m) {
       const std::uint32_t k = g.secondPairs[m];
-      if (on[k] == 0.0)
+      if (pairs.flag[k] == 0)
         continue;
-      fx += pairs.fx[k], fy += pairs.fy[k], fz += pairs.fz[k];
-      tx += pairs.tx[k], ty += pairs.ty[k], tz += pairs.tz[k];
+      const std::uint32_t e = pairs.position[k];
+      fx += pairs.fx[e], fy += pairs.fy[e], fz += pairs.fz[e];
+      tx += pairs.tx[e], ty += pairs.ty[e], tz += pairs.tz[e];
     }
     for (std::uint32_t m = g.secondBegin[p]; m < g.secondBegin[p + 1]; ++m) {
       const std::uint32_t k = g.secondPairs[half + m];
-      if (on[k] == 0.0)
+      if (pairs.flag[k] == 0)
         continue;
-      fx -= pairs.fx[k], fy -= pairs.fy[k], fz -= pairs.fz[k];
-      tx += pairs.tx[k], ty += pairs.ty[k], tz += pairs.tz[k];
+      const std::uint32_t e = pairs.position[k];
+      fx -= pairs.fx[e], fy -= pairs.fy[e], fz -= pairs.fz[e];
+      tx += pairs.tx[e], ty += pairs.ty[e], tz += pairs.tz[e];
     }
     store.fx[p] = fx, store.fy[p] = fy, store.fz[p] = fz;
     store.tx[p] = tx, store.ty[p] = ty, store.tz[p] = tz;

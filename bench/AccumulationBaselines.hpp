@@ -1,5 +1,5 @@
 // Benchmark-only ways of summing pair forces onto particles, the baselines the production
-// colour-by-colour accumulation (kernels/PairForces) must beat. None is used by the program.
+// block-owned sum (kernels/PairForces) must beat. None is used by the program.
 #pragma once
 
 #include <vector>
@@ -22,14 +22,14 @@ void accumulatePrivate(const VerletList& list, const PairForceArrays& pairs, Par
                        PrivateArrays& scratch);
 
 // Per-particle gather through first-member and second-member pair indices (the production path
-// of chute before colouring): reproducible, but reads every list pair, touching or not.
+// of chute before the block-owned sum): reproducible, but reads every list pair, touching or not.
 struct GatherIndex {
   std::vector<std::uint32_t> firstBegin, secondBegin, secondPairs;
 };
 GatherIndex buildGatherIndex(const VerletList& list, std::size_t n);
-// Non-touching pairs' force entries are stale, so the gather masks them with history.touching.
+// Only touching pairs have force entries, so the gather skips the others by pairs.flag.
 void accumulateGather(const VerletList& list, const GatherIndex& index,
-                      const ContactHistory& history, const PairForceArrays& pairs,
+                      const PairForceArrays& pairs,
                       ParticleStore& store);
 
 } // namespace chute::bench

@@ -33,7 +33,7 @@ double bytesPerParticle(const Simulation& sim) {
                                                         3 * sizeof(double) /* rebuild origin */);
   const auto& l = sim.pairs();
   const double list =
-      static_cast<double>(l.i.size() * 2 + l.blockGroupBegin.size() + l.groupBegin.size() + l.crossBegin.size() + l.crossPairs.size()) * sizeof(std::uint32_t);
+      static_cast<double>(l.i.size() * 2 + l.blockPairBegin.size() + l.crossBegin.size() + l.crossPairs.size()) * sizeof(std::uint32_t);
   const double history = static_cast<double>(sim.history().sx.size()) * 5 * sizeof(double);
   // Pair forces and torques, plus the compaction scratch (active and candidate pair indices).
   const double forces = static_cast<double>(sim.pairForces().fx.size()) *
@@ -91,13 +91,16 @@ void BM_ContactForcesPrecision(benchmark::State& state) {
   setCounters(state, sim, 1);
 }
 
-// The contact forces summed onto particles: the production kernel (coloured sum) and the
-// baselines it must beat, each the same evaluation followed by another way of summing.
-enum class Accumulation { Coloured, Atomic, ThreadPrivate, Gather };
+// The contact forces summed onto particles: the production kernel (block-owned sum) and the
+// baselines it must beat, each the same law and compaction followed by another way of summing.
+// range(1) tiles the N = 8000 flow range(1) x range(1) times across the base (1: N = 8000,
+// 8: N = 512 000).
+enum class Accumulation { Owned, Atomic, ThreadPrivate, Gather };
 
 void BM_ContactForces(benchmark::State& state) {
   const auto kind = static_cast<Accumulation>(state.range(0));
-  Simulation sim = bench::tiledFlow(1, 1);
+  const int tiles = static_cast<int>(state.range(1));
+  Simulation sim = bench::tiledFlow(tiles, tiles);
   const ContactLaw law = ContactLaw::from(sim.params().contact, sim.params().dt).setupPass();
   const PeriodicBox& box = sim.params().box;
   ParticleStore store = sim.particles();
@@ -106,7 +109,7 @@ void BM_ContactForces(benchmark::State& state) {
   bench::PrivateArrays scratch;
   const bench::GatherIndex index = bench::buildGatherIndex(sim.pairs(), store.size());
   for (auto _ : state) {
-    if (kind == Accumulation::Coloured) {
+    if (kind == Accumulation::Owned) {
       computeContactForces(law, store, box, sim.pairs(), history, pairs);
     } else {
       computePairForces(law, store, box, sim.pairs(), history, pairs);
@@ -115,7 +118,7 @@ void BM_ContactForces(benchmark::State& state) {
       else if (kind == Accumulation::ThreadPrivate)
         bench::accumulatePrivate(sim.pairs(), pairs, store, scratch);
       else
-        bench::accumulateGather(sim.pairs(), index, history, pairs, store);
+        bench::accumulateGather(sim.pairs(), index, pairs, store);
     }
     benchmark::DoNotOptimize(store.fx.data());
   }
@@ -128,7 +131,7 @@ void BM_ContactForces(benchmark::State& state) {
     worst = std::max({worst, std::abs(store.fx[k] - expected.fx[k]),
                       std::abs(store.tz[k] - expected.tz[k])});
   if (worst > 1e-9)
-    state.SkipWithError("accumulation variant disagrees with the coloured sum");
+    state.SkipWithError("accumulation variant disagrees with the production sum");
   setCounters(state, sim, 1);
   state.counters["cross_pair_fraction"] =
       static_cast<double>(sim.pairs().crossPairs.size()) / static_cast<double>(sim.pairs().size());
@@ -177,8 +180,8 @@ BENCHMARK(BM_FullStepReorderEvery)
     ->Iterations(2);
 BENCHMARK(BM_PairKernel)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ContactForces)
-    ->ArgName("coloured0_atomic1_private2_gather3")
-    ->DenseRange(0, 3)
+    ->ArgNames({"owned0_atomic1_private2_gather3", "tiles"})
+    ->ArgsProduct({{0, 1, 2, 3}, {1, 8}})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_ContactForcesPrecision)

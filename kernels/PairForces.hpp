@@ -1,5 +1,5 @@
-// The hot loop of the force computation: per-pair contact forces summed onto the particles block
-// by block, with SIMD over the coloured groups inside a block.
+// The hot loop of the force computation: per-pair contact forces evaluated with SIMD and summed
+// onto the particles block by block.
 #pragma once
 
 #include <vector>
@@ -12,24 +12,25 @@
 
 namespace chute {
 
-// Force on i[k] and torque on each member of pair k, one entry per Verlet pair; meaningful only
-// for the touching pairs (those listed in active).
+// The force on i[k] and the torque on each member of every touching pair k of the last
+// evaluation, stored compactly: pair k's entry is position[k], meaningful only where flag[k] is
+// 1 (the pair touches). active[position[k]] == k for a touching pair.
 struct PairForceArrays {
   AlignedVector<double> fx, fy, fz, tx, ty, tz;
-  // Scratch kept between steps so the hot path allocates nothing: the touching pairs of the last
-  // evaluation, each thread block's candidates, and the blocks' offsets in the compact list.
-  // The touching pairs are active[0 .. touchingPairs), ascending; flag[k] is 1 if pair k touches.
-  AlignedVector<std::uint32_t> active, candidates, flag;
-  std::vector<std::uint32_t> threadOffsets;
+  // Scratch kept between steps so the hot path allocates nothing.
+  AlignedVector<std::uint32_t> active, candidates, flag, position;
+  std::vector<std::uint32_t> blockTouching; // touching pairs per block (or thread offsets)
   std::size_t touchingPairs = 0;
   void resize(std::size_t pairs);
 };
 
 // The contact forces of a step: evaluates the law for every pair, advances its history, stores
 // each touching pair's force in `pairs`, and overwrites store.f and store.t with their sums.
-// The sum follows the list's blocks and coloured groups (see VerletList): threads and SIMD lanes
-// add to disjoint particles without atomics, and each particle adds its pairs in an order fixed
-// by the list, the same for any thread count.
+// The sum follows the list's blocks (see VerletList): a thread adds only to the particles of the
+// block it holds, without atomics, and each particle adds its pairs in an order fixed by the
+// list, the same for any thread count. The law runs as a SIMD loop over a block's touching
+// pairs; the sum onto particles is a plain loop, because on AVX2 (no scatter instruction) a SIMD
+// scatter over conflict-free colour groups measured slower (BM_ContactForces, README).
 void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& pairs);
 

@@ -19,31 +19,15 @@ namespace fs = std::filesystem;
 
 namespace {
 using chute::test::slurp;
-struct Result {
-  int exitCode;
-  std::string err, out;
-};
-
 fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_analyze_", name); }
 
-// Serial, as in AnalysisTestSupport.hpp: two threads on a shared two-core machine wait at
-// every barrier; the run does not depend on the thread count.
-Result runChute(const std::string& args) {
-  const fs::path errFile = scratch("stderr.txt"), outFile = scratch("stdout.txt");
-  const std::string cmd = std::string("OMP_NUM_THREADS=1 ") + CHUTE_BINARY + " " + args + " > " +
-                          outFile.string() + " 2> " + errFile.string();
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
-}
+using Result = chute::test::ChuteResult;
+Result runChute(const std::string& args) { return chute::test::runChute(args, 1); }
 
 const char* kSmall = "--quiet --no-plots --set analyze_from=0 --set n=200 --set lx=5 --set ly=5 --set time=0.4 "
                      "--set dump_every=0.2";
 
-void expectOneLineError(const Result& r, const std::string& mention) {
-  EXPECT_NE(r.exitCode, 0);
-  EXPECT_NE(r.err.find(mention), std::string::npos) << "stderr: " << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
-}
+using chute::test::expectOneLineError;
 
 // A run folder sampled every 0.1 tau, made once for the tests below.
 const fs::path& sampledRun() {

@@ -33,24 +33,10 @@ namespace {
 using chute::test::slurp;
 fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_branch_", name); }
 
-struct Result {
-  int exitCode;
-  std::string err, out;
-};
+using Result = chute::test::ChuteResult;
+using chute::test::runChute;
 
-Result runChute(const std::string& args) {
-  const fs::path errFile = scratch("stderr.txt"), outFile = scratch("stdout.txt");
-  const std::string cmd = std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args + " > " +
-                          outFile.string() + " 2> " + errFile.string();
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
-}
-
-void expectOneLineError(const Result& r, const std::string& mention) {
-  EXPECT_NE(r.exitCode, 0);
-  EXPECT_NE(r.err.find(mention), std::string::npos) << "stderr: " << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
-}
+using chute::test::expectOneLineError;
 
 // The quick sweep at a tiny scale: angles 24 (the source), 23, 22 (the branches), then 8
 // degrees; a flow below stop_ke counts as stopped. A few seconds in all. (The physics is not the

@@ -15,35 +15,14 @@
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int exitCode;
-  std::string err;
-  std::string out;
-};
-
 fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_cli_", name); }
 
-Result runChute(const std::string& args) {
-  const fs::path errFile = scratch("stderr.txt"), outFile = scratch("stdout.txt");
-  const std::string cmd = std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args + " > " +
-                          outFile.string() + " 2> " + errFile.string();
-  const int status = std::system(cmd.c_str());
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
-}
+using Result = chute::test::ChuteResult;
+using chute::test::runChute;
 
 const char* kSmall = "--quiet --no-plots --set n=60 --set lx=4 --set ly=4 --set time=0.05";
 
-void expectOneLineError(const Result& r, const std::string& mention) {
-  EXPECT_NE(r.exitCode, 0);
-  EXPECT_NE(r.err.find(mention), std::string::npos) << "stderr: " << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
-}
+using chute::test::expectOneLineError;
 } // namespace
 
 TEST(CommandLine, ShortRunWritesTheRunFolderAndRepeatsFromItsConfig) {

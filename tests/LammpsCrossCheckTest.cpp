@@ -184,8 +184,11 @@ double meanContactForce(const Simulation& sim) {
   const auto& pf = sim.pairForces();
   double sum = 0;
   std::size_t n = 0;
-  for (std::size_t k = 0; k < pf.fx.size(); ++k) {
-    const double f = std::sqrt(pf.fx[k] * pf.fx[k] + pf.fy[k] * pf.fy[k] + pf.fz[k] * pf.fz[k]);
+  for (std::size_t k = 0; k < pf.flag.size(); ++k) {
+    if (pf.flag[k] == 0)
+      continue;
+    const std::uint32_t e = pf.position[k];
+    const double f = std::sqrt(pf.fx[e] * pf.fx[e] + pf.fy[e] * pf.fy[e] + pf.fz[e] * pf.fz[e]);
     if (f > 0.0) {
       sum += f;
       ++n;
@@ -293,8 +296,7 @@ CrossCheck crossCheck(const std::string& label, SimulationParams p, const Partic
   }
   c.chuteRebuilds = sim.rebuildCount() - rebuildsBefore;
   c.slidContacts = slid.size();
-  for (double f : sim.pairForces().fx)
-    c.contacts += f != 0.0 ? 1 : 0;
+  c.contacts = sim.pairForces().touchingPairs;
 
   std::cout << fmt::format(
       "[ lammps   ] {}: {} spheres, {} contacts at the end, <F> = {:.3g} mg, at most {} sliding "

@@ -107,51 +107,41 @@ TEST(NeighbourList, MortonCodeInterleavesBits) {
   EXPECT_EQ(MortonCellList::mortonCode(2, 2, 2), 56u);
 }
 
-TEST(NeighbourList, BlocksOwnTheirPairsGroupsRepeatNoSlotAndCrossPairsAreIndexed) {
+TEST(NeighbourList, BlocksOwnTheirPairsInCanonicalOrderAndCrossPairsAreIndexed) {
   const Simulation& sim = test::densePile();
   const VerletList& l = sim.pairs();
   const std::size_t n = sim.particles().size();
   const std::size_t S = l.blockSlots;
   ASSERT_EQ(S, VerletList::blockSlotsFor(n));
   ASSERT_EQ(l.blocks(), (n + S - 1) / S);
-  ASSERT_EQ(l.groupBegin.back(), l.size());
-  ASSERT_EQ(l.blockGroupBegin.back() + 1, l.groupBegin.size());
-  std::vector<std::size_t> degree(n, 0);
-  for (std::size_t k = 0; k < l.size(); ++k)
-    ++degree[l.i[k]], ++degree[l.j[k]];
-  const std::size_t maxDegree = *std::max_element(degree.begin(), degree.end());
-  std::vector<std::vector<std::uint32_t>> cross(n);
-  for (std::size_t b = 0; b < l.blocks(); ++b) {
-    // Greedy edge colouring never needs more than 2 maxDegree - 1 groups.
-    EXPECT_LE(l.blockGroupBegin[b + 1] - l.blockGroupBegin[b], 2 * maxDegree - 1);
-    for (std::size_t g = l.blockGroupBegin[b]; g < l.blockGroupBegin[b + 1]; ++g) {
-      ASSERT_LT(l.groupBegin[g], l.groupBegin[g + 1]) << "group " << g << " is empty";
-      std::vector<char> seen(n, 0);
-      for (std::size_t k = l.groupBegin[g]; k < l.groupBegin[g + 1]; ++k) {
-        ASSERT_EQ(l.i[k] / S, b) << "pair " << k << " is not owned by its first member's block";
-        ASSERT_LT(l.i[k], l.j[k]);
-        for (const std::uint32_t p : {l.i[k], l.j[k]}) {
-          ASSERT_FALSE(seen[p]) << "slot " << p << " twice in group " << g;
-          seen[p] = 1;
-        }
-        if (l.j[k] / S != b)
-          cross[l.j[k]].push_back(static_cast<std::uint32_t>(k));
-      }
+  ASSERT_EQ(l.blockPairBegin.front(), 0u);
+  ASSERT_EQ(l.blockPairBegin.back(), l.size());
+  ASSERT_EQ(l.crossBegin.size(), l.blocks() + 1);
+  // The cross pairs each block must receive, worked out from the pairs alone.
+  std::vector<std::vector<std::uint32_t>> expected(l.blocks());
+  for (std::size_t b = 0; b < l.blocks(); ++b)
+    for (std::size_t k = l.blockPairBegin[b]; k < l.blockPairBegin[b + 1]; ++k) {
+      ASSERT_EQ(l.i[k] / S, b) << "pair " << k << " is not owned by its first member's block";
+      ASSERT_LT(l.i[k], l.j[k]);
+      if (k > 0)
+        ASSERT_TRUE(l.i[k - 1] < l.i[k] || (l.i[k - 1] == l.i[k] && l.j[k - 1] < l.j[k]))
+            << "pairs " << k - 1 << " and " << k << " are out of canonical order";
+      if (l.j[k] / S != b)
+        expected[l.j[k] / S].push_back(static_cast<std::uint32_t>(k));
     }
-  }
   std::size_t crossPairs = 0;
-  for (std::size_t p = 0; p < n; ++p) {
-    const std::vector<std::uint32_t> listed(l.crossPairs.begin() + l.crossBegin[p],
-                                            l.crossPairs.begin() + l.crossBegin[p + 1]);
-    ASSERT_EQ(listed, cross[p]) << "cross pairs of slot " << p;
+  for (std::size_t b = 0; b < l.blocks(); ++b) {
+    const std::vector<std::uint32_t> listed(l.crossPairs.begin() + l.crossBegin[b],
+                                            l.crossPairs.begin() + l.crossBegin[b + 1]);
+    ASSERT_EQ(listed, expected[b]) << "cross pairs reaching into block " << b;
     crossPairs += listed.size();
   }
   EXPECT_GE(l.blocks(), 4u) << "the test system must exercise several blocks";
   EXPECT_GT(crossPairs, 0u);
 }
 
-TEST(NeighbourList, ColouringDependsOnlyOnThePairSet) {
-  // A checkpoint stores the list in colour order; colouring it again, or any shuffle of it, must
+TEST(NeighbourList, OrderDependsOnlyOnThePairSet) {
+  // A checkpoint stores the list in its order; arranging it again, or any shuffle of it, must
   // give back the same order, or a resumed run would sum forces differently.
   const VerletList& l = test::densePile().pairs();
   VerletList shuffled = l;
@@ -163,11 +153,12 @@ TEST(NeighbourList, ColouringDependsOnlyOnThePairSet) {
     shuffled.i[k] = l.i[order[k]];
     shuffled.j[k] = l.j[order[k]];
   }
-  const std::vector<std::uint32_t> from = shuffled.colour(test::densePile().particles().size());
+  const std::vector<std::uint32_t> from =
+      shuffled.arrangeInBlocks(test::densePile().particles().size());
   EXPECT_EQ(shuffled.i, l.i);
   EXPECT_EQ(shuffled.j, l.j);
-  EXPECT_EQ(shuffled.blockGroupBegin, l.blockGroupBegin);
-  EXPECT_EQ(shuffled.groupBegin, l.groupBegin);
+  EXPECT_EQ(shuffled.blockPairBegin, l.blockPairBegin);
+  EXPECT_EQ(shuffled.crossBegin, l.crossBegin);
   EXPECT_EQ(shuffled.crossPairs, l.crossPairs);
   for (std::size_t k = 0; k < l.size(); ++k)
     ASSERT_EQ(l.i[order[from[k]]], shuffled.i[k]);

@@ -1,12 +1,18 @@
-// Scratch paths and whole-file reads shared by the tests that drive the chute program.
+// Scratch paths, whole-file reads and running the chute program: shared by the tests that
+// drive the program.
 #pragma once
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace chute::test {
 
@@ -22,6 +28,33 @@ inline std::string slurp(const std::filesystem::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// The exit code and captured output of one run of the chute program.
+struct ChuteResult {
+  int exitCode;
+  std::string err;
+  std::string out;
+};
+
+// Runs CHUTE_BINARY with `args` on `threads` OpenMP threads. The capture files carry the test
+// process's id, so tests that ctest runs in parallel do not read each other's output.
+inline ChuteResult runChute(const std::string& args, int threads = 2) {
+  const std::string tag = "chute_proc_" + std::to_string(::getpid()) + "_";
+  const std::filesystem::path errFile = freshPath(tag, "stderr.txt");
+  const std::filesystem::path outFile = freshPath(tag, "stdout.txt");
+  const std::string cmd = "OMP_NUM_THREADS=" + std::to_string(threads) + " " + CHUTE_BINARY + " " +
+                          args + " > " + outFile.string() + " 2> " + errFile.string();
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
+}
+
+// A failure the program reports as it should: a non-zero exit and one line on stderr that
+// mentions `mention`.
+inline void expectOneLineError(const ChuteResult& r, const std::string& mention) {
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find(mention), std::string::npos) << "stderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
 }
 
 } // namespace chute::test

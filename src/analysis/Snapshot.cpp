@@ -98,7 +98,8 @@ Snapshot takeSnapshot(const Simulation& sim) {
     dx *= sign;
     dy *= sign;
     dz *= sign;
-    const double fx = sign * f.fx[k], fy = sign * f.fy[k], fz = sign * f.fz[k];
+    const std::uint32_t e = f.position[k];
+    const double fx = sign * f.fx[e], fy = sign * f.fy[e], fz = sign * f.fz[e];
     const double r = std::sqrt(rsq);
     const double nx = dx / r, ny = dy / r, nz = dz / r;
     const double fn = fx * nx + fy * ny + fz * nz;

@@ -1,5 +1,5 @@
-// Half Verlet list (each pair once) with a skin, stored as flat pair arrays in blocks and groups,
-// so that forces can be summed onto particles in parallel without atomics.
+// Half Verlet list (each pair once) with a skin, stored as flat pair arrays in blocks, so that
+// forces can be summed onto particles in parallel without atomics.
 #pragma once
 
 #include <cstdint>
@@ -17,34 +17,31 @@ struct VerletList {
   // each other that matters.
   AlignedVector<std::uint32_t> i, j;
   // The layout of the atomic-free parallel sum. Block b is slots [b blockSlots, (b+1)
-  // blockSlots) and owns the pairs whose first member it holds; a thread that takes a block
-  // writes only that block's particles, so blocks run in parallel. Inside a block the pairs form
-  // groups (an edge colouring) in which no slot occurs twice, so a group's SIMD lanes write
-  // disjoint particles. A pair whose second member lies in a later block (a cross pair) leaves
-  // that member's share for a per-particle gather afterwards.
-  // Pairs are ordered by block, group, then (i, j):
-  //   block b holds groups [blockGroupBegin[b], blockGroupBegin[b+1]),
-  //   group g holds pairs  [groupBegin[g], groupBegin[g+1]);
-  //   the cross pairs whose second member is slot p are crossPairs[crossBegin[p] ..
-  //   crossBegin[p+1]), ascending.
-  // The block size depends on the number of slots alone (not on the thread count), so it fixes
-  // every summation order; Morton order makes a block a compact blob whose data stay in cache.
-  // Small systems get smaller blocks, so that there are at least 16 to share between threads.
+  // blockSlots) and owns the pairs whose first member it holds, pairs [blockPairBegin[b],
+  // blockPairBegin[b+1]); a thread that takes a block writes only that block's particles, so
+  // blocks run in parallel. A pair whose second member lies in a later block (a cross pair)
+  // leaves that member's share to the second member's block, in a second pass: the cross pairs
+  // reaching into block b are crossPairs[crossBegin[b] .. crossBegin[b+1]), ascending.
+  // Pairs are in canonical (i, j) order. The block size depends on the number of slots alone
+  // (not on the thread count), so it fixes every summation order; Morton order makes a block a
+  // compact blob whose data stay in cache. Small systems get smaller blocks, so that there are
+  // at least 16 to share between threads.
   static std::size_t blockSlotsFor(std::size_t n);
   std::size_t blockSlots = 512;
-  std::vector<std::uint32_t> blockGroupBegin, groupBegin, crossBegin, crossPairs;
+  std::vector<std::uint32_t> blockPairBegin, crossBegin, crossPairs;
 
   std::size_t size() const { return i.size(); }
-  std::size_t blocks() const { return blockGroupBegin.empty() ? 0 : blockGroupBegin.size() - 1; }
+  std::size_t blocks() const { return blockPairBegin.empty() ? 0 : blockPairBegin.size() - 1; }
 
   // Rebuilds from a freshly sorted cell list: every pair closer than cutoff (nearest image).
   // The result does not depend on the number of threads.
   void build(const ParticleStore& store, const PeriodicBox& box, const MortonCellList& cells,
              double cutoff);
-  // Colours the pairs (for n slots) and sorts them by colour. The colouring is a function of the
-  // set of pairs alone, whatever their order on entry, so a list restored from a checkpoint
-  // gets back exactly its colours. Returns the permutation: pair k now was pair from[k].
-  std::vector<std::uint32_t> colour(std::size_t n);
+  // Sorts the pairs (for n slots) into canonical order and indexes their blocks. The result is a
+  // function of the set of pairs alone, whatever their order on entry, so a list restored from
+  // a checkpoint gets back exactly its order. Returns the permutation: pair k now was pair
+  // from[k].
+  std::vector<std::uint32_t> arrangeInBlocks(std::size_t n);
 };
 
 } // namespace chute

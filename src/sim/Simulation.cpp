@@ -29,8 +29,8 @@ Simulation::Simulation(SimulationParams params, SimulationState state)
       z0_(std::move(state.z0)), step_(state.step), rebuilds_(state.rebuilds) {
   setTheta(state.thetaDeg);
   params_.globalDamping = state.globalDamping;
-  // The colours are a function of the pair set, so this gives back the exporting run's order.
-  const std::vector<std::uint32_t> from = list_.colour(store_.size());
+  // The order is a function of the pair set, so this gives back the exporting run's order.
+  const std::vector<std::uint32_t> from = list_.arrangeInBlocks(store_.size());
   history_.reorder(from);
   // The cell list is rebuilt from scratch at the next rebuild and needs no restoring; the forces
   // of the last step came with the particles.
