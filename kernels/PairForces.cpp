@@ -116,7 +116,8 @@ PairData pairData(const ContactLaw& law, const ParticleStore& store, const Perio
 // that block's particles.
 template <class Real>
 void sumContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
-                      const VerletList& list, ContactHistory& history, PairForceArrays& out) {
+                      const VerletList& list, ContactHistory& history, PairForceArrays& out,
+                      const BodyForce* body) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
   const PairData d = pairData(law, store, box, list, history, out);
   const std::uint32_t *pi = d.pi, *pj = d.pj;
@@ -160,9 +161,10 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
           fx[b] -= ofx, fy[b] -= ofy, fz[b] -= ofz, tx[b] += otx, ty[b] += oty, tz[b] += otz;
       }
     }
-    // Each block adds the shares of the cross pairs reaching into it, in ascending pair order.
+    // Each block adds the shares of the cross pairs reaching into it, in ascending pair order,
+    // and then the body forces of its particles, whose contact sums are now complete.
 #pragma omp for schedule(dynamic, 1)
-    for (std::ptrdiff_t blk = 0; blk < blocks; ++blk)
+    for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
       for (std::uint32_t q = xb[blk]; q < xb[blk + 1]; ++q) {
         const std::uint32_t k = xp[q], b = pj[k], m = position[k];
         const bool on = flag[k] != 0; // entry m belongs to another pair if k does not touch
@@ -173,6 +175,15 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
         ty[b] += on ? d.oty[m] : 0.0;
         tz[b] += on ? d.otz[m] : 0.0;
       }
+      if (body) {
+        const BodyForce g = *body;
+        const std::ptrdiff_t s0 = blk * kBlock, s1 = std::min(n, s0 + kBlock);
+#pragma omp simd
+        for (std::ptrdiff_t p = s0; p < s1; ++p)
+          g.addTo(d.im[p], d.vx[p], d.vy[p], d.vz[p], d.wx[p], d.wy[p], d.wz[p], fx[p], fy[p],
+                  fz[p], tx[p], ty[p], tz[p]);
+      }
+    }
   }
   std::size_t total = 0;
   for (const std::uint32_t c : touching)
@@ -222,21 +233,22 @@ void evaluatePairs(const ContactLaw& law, const ParticleStore& store, const Peri
 } // namespace
 
 void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
-                          const VerletList& list, ContactHistory& history, PairForceArrays& out) {
+                          const VerletList& list, ContactHistory& history, PairForceArrays& out,
+                          const BodyForce* body) {
   out.resize(list.size());
 #ifdef CHUTE_SLOW_PAIR_KERNEL
   // Built only by tools/perf-gate-selftest.sh: a read-only extra pass doubles the kernel's cost
   // (the physics is unchanged), to show that the performance gate catches a slower kernel.
   evaluatePairs(law.setupPass(), store, box, list, history, out);
 #endif
-  sumContactForces<double>(law, store, box, list, history, out);
+  sumContactForces<double>(law, store, box, list, history, out, body);
 }
 
 void computeContactForcesFloatLaw(const ContactLaw& law, ParticleStore& store,
                                   const PeriodicBox& box, const VerletList& list,
                                   ContactHistory& history, PairForceArrays& out) {
   out.resize(list.size());
-  sumContactForces<float>(law, store, box, list, history, out);
+  sumContactForces<float>(law, store, box, list, history, out, nullptr);
 }
 
 void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,

@@ -92,7 +92,8 @@ TEST(AnalysisCommand, RunWritesAnalysisAndAnalyzeReadsTheSameFramesBack) {
 }
 
 TEST(AnalysisCommand, BadRunFoldersGiveOneLineErrorsAndKeepEarlierOutputs) {
-  expectOneLineError(runChute("analyze " + scratch("missing").string()), "chute_analyze_missing");
+  const fs::path missing = scratch("missing");
+  expectOneLineError(runChute("analyze " + missing.string()), missing.string());
 
   // A copy of the sampled run with its contact dump cut short.
   const fs::path cut = scratch("cut");

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "AnalysisTestSupport.hpp"
+#include "ScratchFiles.hpp"
 #include "TestSystems.hpp"
 #include "analysis/Analysis.hpp"
 #include "analysis/Snapshot.hpp"
@@ -45,8 +46,7 @@ std::uint64_t stateHash(const Simulation& sim) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path p = fs::path(::testing::TempDir()) / ("chute_analysis_" + name);
-  fs::remove_all(p);
+  const fs::path p = chute::test::freshPath("chute_analysis_", name);
   fs::create_directories(p);
   return p;
 }

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+
+#include <unistd.h>
 #include <fstream>
 
 #include "TestSystems.hpp"
@@ -13,7 +15,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path scratch(const std::string& name) {
-  return fs::path(::testing::TempDir()) / ("chute_ckpt_" + name);
+  // This process's id keeps tests that ctest runs in parallel out of each other's files.
+  return fs::path(::testing::TempDir()) / ("chute_ckpt_" + std::to_string(::getpid()) + "_" + name);
 }
 
 void expectIdentical(const Simulation& a, const Simulation& b) {

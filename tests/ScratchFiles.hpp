@@ -16,9 +16,12 @@
 
 namespace chute::test {
 
-// A path under the test temp directory, named prefix + name, with anything there removed.
+// A path under the test temp directory, named prefix + (this process's id) + name, with
+// anything there removed. The id keeps tests that ctest runs in parallel, each in its own
+// process, out of each other's files.
 inline std::filesystem::path freshPath(const std::string& prefix, const std::string& name) {
-  std::filesystem::path p = std::filesystem::path(::testing::TempDir()) / (prefix + name);
+  std::filesystem::path p = std::filesystem::path(::testing::TempDir()) /
+                            (prefix + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(p);
   return p;
 }
@@ -37,12 +40,10 @@ struct ChuteResult {
   std::string out;
 };
 
-// Runs CHUTE_BINARY with `args` on `threads` OpenMP threads. The capture files carry the test
-// process's id, so tests that ctest runs in parallel do not read each other's output.
+// Runs CHUTE_BINARY with `args` on `threads` OpenMP threads, capturing stdout and stderr.
 inline ChuteResult runChute(const std::string& args, int threads = 2) {
-  const std::string tag = "chute_proc_" + std::to_string(::getpid()) + "_";
-  const std::filesystem::path errFile = freshPath(tag, "stderr.txt");
-  const std::filesystem::path outFile = freshPath(tag, "stdout.txt");
+  const std::filesystem::path errFile = freshPath("chute_proc_", "stderr.txt");
+  const std::filesystem::path outFile = freshPath("chute_proc_", "stdout.txt");
   const std::string cmd = "OMP_NUM_THREADS=" + std::to_string(threads) + " " + CHUTE_BINARY + " " +
                           args + " > " + outFile.string() + " 2> " + errFile.string();
   const int status = std::system(cmd.c_str());

@@ -1,14 +1,17 @@
 // Velocity-Verlet kicks and drift over the SoA columns.
 #include "integrate/VelocityVerlet.hpp"
 
+#include <algorithm>
+
 #include "model/Units.hpp"
 
 namespace chute {
 
 namespace {
-// Drift = true also moves the spheres, in the same pass over the columns.
+// Drift = true also moves the spheres, in the same pass over the columns, and returns whether
+// one ended up further than watch allows from its reference position.
 template <bool Drift>
-void kick(ParticleStore& s, double dt) {
+bool kick(ParticleStore& s, double dt, const DriftWatch* watch = nullptr) {
   const double dtf = 0.5 * dt;
   const double rot = dtf * kMass / kInertia; // invMass * m / I = 1/I for mobile, 0 for bed
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
@@ -18,7 +21,11 @@ void kick(ParticleStore& s, double dt) {
   const double *fx = s.fx.data(), *fy = s.fy.data(), *fz = s.fz.data();
   const double *tx = s.tx.data(), *ty = s.ty.data(), *tz = s.tz.data();
   const double* im = s.invMass.data();
-#pragma omp parallel for simd schedule(static)
+  const double *x0 = Drift ? watch->x0 : nullptr, *y0 = Drift ? watch->y0 : nullptr,
+               *z0 = Drift ? watch->z0 : nullptr;
+  const double limit2 = Drift ? watch->limit2 : 0.0;
+  int moved = 0;
+#pragma omp parallel for simd schedule(static) reduction(max : moved)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const double a = dtf * im[k];
     const double b = rot * im[k];
@@ -32,12 +39,17 @@ void kick(ParticleStore& s, double dt) {
       x[k] += dt * vx[k];
       y[k] += dt * vy[k];
       z[k] += dt * vz[k];
+      const double dx = x[k] - x0[k], dy = y[k] - y0[k], dz = z[k] - z0[k];
+      moved = std::max(moved, dx * dx + dy * dy + dz * dz > limit2 ? 1 : 0);
     }
   }
+  return moved != 0;
 }
 } // namespace
 
-void verletFirstHalf(ParticleStore& s, double dt) { kick<true>(s, dt); }
+bool verletFirstHalf(ParticleStore& s, double dt, const DriftWatch& watch) {
+  return kick<true>(s, dt, &watch);
+}
 
 void verletSecondHalf(ParticleStore& s, double dt) { kick<false>(s, dt); }
 

@@ -5,8 +5,16 @@
 
 namespace chute {
 
+// Reference positions and a squared distance: the drift reports whether any sphere ended up
+// further than that from its reference position.
+struct DriftWatch {
+  const double *x0, *y0, *z0;
+  double limit2;
+};
+
 // Half kick of v and w, then drift of x. Frozen spheres (invMass 0) stay put without a branch.
-void verletFirstHalf(ParticleStore& store, double dt);
+// Returns whether some sphere is now further than watch allows from its reference.
+bool verletFirstHalf(ParticleStore& store, double dt, const DriftWatch& watch);
 // Second half kick with the forces of the new positions.
 void verletSecondHalf(ParticleStore& store, double dt);
 

@@ -78,20 +78,6 @@ void Simulation::permute(const std::vector<std::uint32_t>& order) {
   refresh();
 }
 
-bool Simulation::movedTooFar() const {
-  const double lim2 = 0.25 * params_.skin * params_.skin;
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store_.size());
-  int moved = 0;
-  // A max-reduction of a flag: exact, so the decision is the same for every thread count.
-#pragma omp parallel for reduction(max : moved) schedule(static)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const double dx = store_.x[k] - x0_[k], dy = store_.y[k] - y0_[k], dz = store_.z[k] - z0_[k];
-    if (dx * dx + dy * dy + dz * dz > lim2)
-      moved = 1;
-  }
-  return moved != 0;
-}
-
 void Simulation::rebuild() {
   carry_.collect(list_, history_, store_);
   // The rebuild count comes back with a checkpoint, so a resumed run reorders on the same steps.
@@ -108,28 +94,15 @@ void Simulation::rebuild() {
 }
 
 void Simulation::computeForces(const ContactLaw& law) {
-  computeContactForces(law, store_, params_.box, list_, history_, pairForces_);
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store_.size());
-  const double gx = gx_, gz = gz_, damp = params_.globalDamping;
-  ParticleStore& s = store_;
-#pragma omp parallel for simd schedule(static)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const double m = s.invMass[k] > 0.0 ? kMass : 0.0;
-    s.fx[k] += m * (gx - damp * s.vx[k]);
-    s.fy[k] += m * (-damp * s.vy[k]);
-    s.fz[k] += m * (gz - damp * s.vz[k]);
-    // The same drag rate on the spins, or a sphere can keep rolling down a groove of a pile
-    // that should come to rest (paper footnote 5 relaxes to KE < 1e-8 m g d).
-    const double rot = s.invMass[k] > 0.0 ? damp * kInertia : 0.0;
-    s.tx[k] -= rot * s.wx[k];
-    s.ty[k] -= rot * s.wy[k];
-    s.tz[k] -= rot * s.wz[k];
-  }
+  const BodyForce body{gx_, gz_, params_.globalDamping};
+  computeContactForces(law, store_, params_.box, list_, history_, pairForces_, &body);
 }
 
 void Simulation::step() {
-  verletFirstHalf(store_, params_.dt);
-  if (movedTooFar())
+  // The drift reports in the same pass whether a sphere moved more than half the skin since the
+  // last rebuild (a max-reduction of a flag: exact, the same decision for any thread count).
+  const DriftWatch watch{x0_.data(), y0_.data(), z0_.data(), 0.25 * params_.skin * params_.skin};
+  if (verletFirstHalf(store_, params_.dt, watch))
     rebuild();
   computeForces(law_);
   verletSecondHalf(store_, params_.dt);

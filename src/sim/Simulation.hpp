@@ -58,7 +58,6 @@ public:
 
 private:
   void rebuild();
-  bool movedTooFar() const;
   void computeForces(const ContactLaw& law);
 
   SimulationParams params_;
