@@ -110,7 +110,8 @@ template <class Real>
   Real s1 = contact * (static_cast<Real>(sx) + vtr1 * step);
   Real s2 = contact * (static_cast<Real>(sy) + vtr2 * step);
   Real s3 = contact * (static_cast<Real>(sz) + vtr3 * step);
-  const Real shrmag = std::sqrt(s1 * s1 + s2 * s2 + s3 * s3);
+  // Only whether the spring is stretched at all matters, so its squared length will do.
+  const Real shrsq = s1 * s1 + s2 * s2 + s3 * s3;
   const Real rsht = advance * (s1 * dx + s2 * dy + s3 * dz) * rsqinv;
   s1 -= rsht * dx;
   s2 -= rsht * dy;
@@ -127,9 +128,9 @@ template <class Real>
   const Real slip = ((fs > fnLimit) & (contact > Real(0))) ? Real(1) : Real(0);
   // Used only where fs > fnLimit >= 0.
   const Real ratio = fnLimit / std::max(fs, std::numeric_limits<Real>::min());
-  const Real scale = slip > Real(0) ? (shrmag != Real(0) ? ratio : Real(0)) : Real(1);
+  const Real scale = slip > Real(0) ? (shrsq != Real(0) ? ratio : Real(0)) : Real(1);
   const Real gtOverKt = gt * ktInv;
-  const bool respring = (slip > Real(0)) & (shrmag != Real(0));
+  const bool respring = (slip > Real(0)) & (shrsq != Real(0));
   s1 = respring ? scale * (s1 + gtOverKt * vtr1) - gtOverKt * vtr1 : s1;
   s2 = respring ? scale * (s2 + gtOverKt * vtr2) - gtOverKt * vtr2 : s2;
   s3 = respring ? scale * (s3 + gtOverKt * vtr3) - gtOverKt * vtr3 : s3;
