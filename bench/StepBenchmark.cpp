@@ -41,6 +41,22 @@ double bytesPerParticle(const Simulation& sim) {
   return (store + list + history + forces) / static_cast<double>(p.size());
 }
 
+// What the kernel benchmarks start from: the flowing state tiled tiles x tiles times, the law
+// (as a setup pass, so repeated evaluations leave the history as it was) and working copies of
+// the particles and history.
+struct KernelInputs {
+  Simulation sim;
+  ContactLaw law;
+  ParticleStore store;
+  ContactHistory history;
+  PairForceArrays pairs;
+  explicit KernelInputs(int tiles = 1)
+      : sim(bench::tiledFlow(tiles, tiles)),
+        law(ContactLaw::from(sim.params().contact, sim.params().dt).setupPass()),
+        store(sim.particles()), history(sim.history()) {}
+  const PeriodicBox& box() const { return sim.params().box; }
+};
+
 void BM_FullStep(benchmark::State& state) {
   Simulation sim =
       bench::tiledFlow(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -62,33 +78,27 @@ void BM_FullStepReorderEvery(benchmark::State& state) {
 }
 
 void BM_PairKernel(benchmark::State& state) {
-  Simulation sim = bench::tiledFlow(1, 1);
-  ContactHistory history = sim.history();
-  PairForceArrays out;
-  const ContactLaw law = ContactLaw::from(sim.params().contact, sim.params().dt).setupPass();
+  KernelInputs in;
   for (auto _ : state) {
-    computePairForces(law, sim.particles(), sim.params().box, sim.pairs(), history, out);
-    benchmark::DoNotOptimize(out.fx.data());
+    computePairForces(in.law, in.store, in.box(), in.sim.pairs(), in.history, in.pairs);
+    benchmark::DoNotOptimize(in.pairs.fx.data());
   }
-  setCounters(state, sim, 1);
+  setCounters(state, in.sim, 1);
 }
 
 // The contact kernel with the law in double (production) and in float (the mixed-precision study).
 void BM_ContactForcesPrecision(benchmark::State& state) {
   const bool single = state.range(0) != 0;
-  Simulation sim = bench::tiledFlow(1, 1);
-  const ContactLaw law = ContactLaw::from(sim.params().contact, sim.params().dt).setupPass();
-  ParticleStore store = sim.particles();
-  ContactHistory history = sim.history();
-  PairForceArrays pairs;
+  KernelInputs in;
   for (auto _ : state) {
     if (single)
-      computeContactForcesFloatLaw(law, store, sim.params().box, sim.pairs(), history, pairs);
+      computeContactForcesFloatLaw(in.law, in.store, in.box(), in.sim.pairs(), in.history,
+                                   in.pairs);
     else
-      computeContactForces(law, store, sim.params().box, sim.pairs(), history, pairs);
-    benchmark::DoNotOptimize(store.fx.data());
+      computeContactForces(in.law, in.store, in.box(), in.sim.pairs(), in.history, in.pairs);
+    benchmark::DoNotOptimize(in.store.fx.data());
   }
-  setCounters(state, sim, 1);
+  setCounters(state, in.sim, 1);
 }
 
 // The contact forces summed onto particles: the production kernel (block-owned sum) and the
@@ -99,66 +109,60 @@ enum class Accumulation { Owned, Atomic, ThreadPrivate, Gather };
 
 void BM_ContactForces(benchmark::State& state) {
   const auto kind = static_cast<Accumulation>(state.range(0));
-  const int tiles = static_cast<int>(state.range(1));
-  Simulation sim = bench::tiledFlow(tiles, tiles);
-  const ContactLaw law = ContactLaw::from(sim.params().contact, sim.params().dt).setupPass();
-  const PeriodicBox& box = sim.params().box;
-  ParticleStore store = sim.particles();
-  ContactHistory history = sim.history();
-  PairForceArrays pairs;
+  KernelInputs in(static_cast<int>(state.range(1)));
+  const VerletList& list = in.sim.pairs();
   bench::PrivateArrays scratch;
-  const bench::GatherIndex index = bench::buildGatherIndex(sim.pairs(), store.size());
+  const bench::GatherIndex index = bench::buildGatherIndex(list, in.store.size());
   for (auto _ : state) {
     if (kind == Accumulation::Owned) {
-      computeContactForces(law, store, box, sim.pairs(), history, pairs);
+      computeContactForces(in.law, in.store, in.box(), list, in.history, in.pairs);
     } else {
-      computePairForces(law, store, box, sim.pairs(), history, pairs);
+      computePairForces(in.law, in.store, in.box(), list, in.history, in.pairs);
       if (kind == Accumulation::Atomic)
-        bench::accumulateAtomic(sim.pairs(), pairs, store);
+        bench::accumulateAtomic(list, in.pairs, in.store);
       else if (kind == Accumulation::ThreadPrivate)
-        bench::accumulatePrivate(sim.pairs(), pairs, store, scratch);
+        bench::accumulatePrivate(list, in.pairs, in.store, scratch);
       else
-        bench::accumulateGather(sim.pairs(), index, pairs, store);
+        bench::accumulateGather(list, index, in.pairs, in.store);
     }
-    benchmark::DoNotOptimize(store.fx.data());
+    benchmark::DoNotOptimize(in.store.fx.data());
   }
   // Every variant must give the production kernel's forces (up to summation order).
-  ParticleStore expected = sim.particles();
-  ContactHistory h = sim.history();
-  computeContactForces(law, expected, box, sim.pairs(), h, pairs);
+  ParticleStore expected = in.sim.particles();
+  ContactHistory h = in.sim.history();
+  computeContactForces(in.law, expected, in.box(), list, h, in.pairs);
   double worst = 0.0;
-  for (std::size_t k = 0; k < store.size(); ++k)
-    worst = std::max({worst, std::abs(store.fx[k] - expected.fx[k]),
-                      std::abs(store.tz[k] - expected.tz[k])});
+  for (std::size_t k = 0; k < in.store.size(); ++k)
+    worst = std::max({worst, std::abs(in.store.fx[k] - expected.fx[k]),
+                      std::abs(in.store.tz[k] - expected.tz[k])});
   if (worst > 1e-9)
     state.SkipWithError("accumulation variant disagrees with the production sum");
-  setCounters(state, sim, 1);
+  setCounters(state, in.sim, 1);
   state.counters["cross_pair_fraction"] =
-      static_cast<double>(sim.pairs().crossPairs.size()) / static_cast<double>(sim.pairs().size());
+      static_cast<double>(list.crossPairs.size()) / static_cast<double>(list.size());
 }
 
 void BM_NeighbourBuild(benchmark::State& state) {
-  Simulation sim = bench::tiledFlow(1, 1);
-  ParticleStore store = sim.particles();
+  KernelInputs in;
+  const double cutoff = 1.0 + in.sim.params().skin;
   MortonCellList cells;
-  cells.sortAndBin(store, sim.params().box, 1.0 + sim.params().skin);
+  cells.sortAndBin(in.store, in.box(), cutoff);
   VerletList list;
   for (auto _ : state) {
-    list.build(store, sim.params().box, cells, 1.0 + sim.params().skin);
+    list.build(in.store, in.box(), cells, cutoff);
     benchmark::DoNotOptimize(list.j.data());
   }
-  setCounters(state, sim, 1);
+  setCounters(state, in.sim, 1);
 }
 
 void BM_MortonReorder(benchmark::State& state) {
-  Simulation sim = bench::tiledFlow(1, 1);
-  ParticleStore store = sim.particles();
+  KernelInputs in;
   MortonCellList cells;
   for (auto _ : state) {
-    cells.sortAndBin(store, sim.params().box, 1.0 + sim.params().skin);
-    benchmark::DoNotOptimize(store.x.data());
+    cells.sortAndBin(in.store, in.box(), 1.0 + in.sim.params().skin);
+    benchmark::DoNotOptimize(in.store.x.data());
   }
-  setCounters(state, sim, 1);
+  setCounters(state, in.sim, 1);
 }
 } // namespace
 
