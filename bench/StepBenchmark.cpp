@@ -42,17 +42,18 @@ double bytesPerParticle(const Simulation& sim) {
 }
 
 // What the kernel benchmarks start from: the flowing state tiled tiles x tiles times, the law
-// (as a setup pass, so repeated evaluations leave the history as it was) and working copies of
-// the particles and history.
+// of a time step (so that the history is advanced and stored, as in a step; the working copy of
+// the history drifts from iteration to iteration, which changes no cost), the setup-pass law
+// (which leaves the history alone, for checks) and working copies of the particles and history.
 struct KernelInputs {
   Simulation sim;
-  ContactLaw law;
+  ContactLaw law, setupLaw;
   ParticleStore store;
   ContactHistory history;
   PairForceArrays pairs;
   explicit KernelInputs(int tiles = 1)
       : sim(bench::tiledFlow(tiles, tiles)),
-        law(ContactLaw::from(sim.params().contact, sim.params().dt).setupPass()),
+        law(ContactLaw::from(sim.params().contact, sim.params().dt)), setupLaw(law.setupPass()),
         store(sim.particles()), history(sim.history()) {}
   const PeriodicBox& box() const { return sim.params().box; }
 };
@@ -113,11 +114,11 @@ void BM_ContactForces(benchmark::State& state) {
   const VerletList& list = in.sim.pairs();
   bench::PrivateArrays scratch;
   const bench::GatherIndex index = bench::buildGatherIndex(list, in.store.size());
-  for (auto _ : state) {
+  const auto sum = [&](const ContactLaw& law, ContactHistory& history) {
     if (kind == Accumulation::Owned) {
-      computeContactForces(in.law, in.store, in.box(), list, in.history, in.pairs);
+      computeContactForces(law, in.store, in.box(), list, history, in.pairs);
     } else {
-      computePairForces(in.law, in.store, in.box(), list, in.history, in.pairs);
+      computePairForces(law, in.store, in.box(), list, history, in.pairs);
       if (kind == Accumulation::Atomic)
         bench::accumulateAtomic(list, in.pairs, in.store);
       else if (kind == Accumulation::ThreadPrivate)
@@ -125,12 +126,18 @@ void BM_ContactForces(benchmark::State& state) {
       else
         bench::accumulateGather(list, index, in.pairs, in.store);
     }
+  };
+  for (auto _ : state) {
+    sum(in.law, in.history);
     benchmark::DoNotOptimize(in.store.fx.data());
   }
-  // Every variant must give the production kernel's forces (up to summation order).
+  // Every variant must give the production kernel's forces (up to summation order), from the
+  // same history.
+  ContactHistory h0 = in.sim.history(), h1 = in.sim.history();
+  sum(in.setupLaw, h0);
   ParticleStore expected = in.sim.particles();
-  ContactHistory h = in.sim.history();
-  computeContactForces(in.law, expected, in.box(), list, h, in.pairs);
+  PairForceArrays scratchPairs;
+  computeContactForces(in.setupLaw, expected, in.box(), list, h1, scratchPairs);
   double worst = 0.0;
   for (std::size_t k = 0; k < in.store.size(); ++k)
     worst = std::max({worst, std::abs(in.store.fx[k] - expected.fx[k]),

@@ -29,7 +29,9 @@ struct PairData {
   // Touching pair m of the compact list (pair k = active[m]): its result goes to entry m, so
   // that SIMD lanes store contiguously.
   // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
-  template <class Real>
+  // Advance = false is the setup pass, which leaves the history alone (and does not read the
+  // flags it would overwrite).
+  template <class Real, bool Advance>
   [[gnu::always_inline]] void evaluate(std::ptrdiff_t m) const {
     const std::uint32_t k = active[m];
     const std::uint32_t a = pi[k], b = pj[k];
@@ -48,7 +50,15 @@ struct PairData {
     in.wjz = wz[b];
     in.meff = 1.0 / (im[a] + im[b]);
     ContactOutput o;
-    evaluateContactAs<Real>(law, in, sx[k], sy[k], sz[k], touch[k], plast[k], o);
+    ContactState next;
+    contactForce<Real>(law, in, sx[k], sy[k], sz[k], o, next);
+    if constexpr (Advance) {
+      sx[k] = next.sx;
+      sy[k] = next.sy;
+      sz[k] = next.sz;
+      touch[k] = next.touching;
+      plast[k] = next.plastic;
+    }
     ofx[m] = o.fx;
     ofy[m] = o.fy;
     ofz[m] = o.fz;
@@ -131,6 +141,7 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
   const std::uint32_t* xp = list.crossPairs.data();
   const std::ptrdiff_t blocks = static_cast<std::ptrdiff_t>(list.blocks());
   const std::ptrdiff_t kBlock = static_cast<std::ptrdiff_t>(list.blockSlots);
+  const bool advance = law.advance > 0.0;
   std::vector<std::uint32_t>& touching = out.blockTouching;
   touching.resize(static_cast<std::size_t>(blocks));
 
@@ -149,9 +160,15 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
           k0 + compactTouching(d, flag, k0, k1, active + k0, position,
                                static_cast<std::uint32_t>(k0));
       touching[static_cast<std::size_t>(blk)] = static_cast<std::uint32_t>(last - k0);
+      if (advance) {
 #pragma omp simd
-      for (std::ptrdiff_t m = k0; m < last; ++m)
-        d.template evaluate<Real>(m);
+        for (std::ptrdiff_t m = k0; m < last; ++m)
+          d.template evaluate<Real, true>(m);
+      } else {
+#pragma omp simd
+        for (std::ptrdiff_t m = k0; m < last; ++m)
+          d.template evaluate<Real, false>(m);
+      }
       for (std::ptrdiff_t m = k0; m < last; ++m) {
         const std::uint32_t k = active[m], a = pi[k], b = pj[k];
         const double ofx = d.ofx[m], ofy = d.ofy[m], ofz = d.ofz[m];
@@ -202,6 +219,7 @@ void evaluatePairs(const ContactLaw& law, const ParticleStore& store, const Peri
   std::uint32_t* flag = out.flag.data();
   std::uint32_t* position = out.position.data();
   std::vector<std::uint32_t>& offset = out.blockTouching;
+  const bool advance = law.advance > 0.0;
 #pragma omp parallel
   {
     const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
@@ -225,9 +243,15 @@ void evaluatePairs(const ContactLaw& law, const ParticleStore& store, const Peri
     const std::ptrdiff_t touchingPairs = offset[static_cast<std::size_t>(nt)];
 #pragma omp single nowait
     out.touchingPairs = static_cast<std::size_t>(touchingPairs);
+    if (advance) {
 #pragma omp for simd schedule(static)
-    for (std::ptrdiff_t m = 0; m < touchingPairs; ++m)
-      d.template evaluate<double>(m);
+      for (std::ptrdiff_t m = 0; m < touchingPairs; ++m)
+        d.template evaluate<double, true>(m);
+    } else {
+#pragma omp for simd schedule(static)
+      for (std::ptrdiff_t m = 0; m < touchingPairs; ++m)
+        d.template evaluate<double, false>(m);
+    }
   }
 }
 } // namespace

@@ -48,17 +48,23 @@ struct ContactLaw {
   }
 };
 
-// Evaluates one pair and advances its shear history (sx, sy, sz) by one step. Written without
-// branches on data so that it inlines into a vectorised loop over pairs; the operation order
-// follows LAMMPS pair gran/hertz/history so that the two codes agree to round-off.
-// touching/plastic are written as 0 or 1. Reads: in, law. Writes: out, s*, touching, plastic.
+// The state a contact evaluation leaves for the next step: the tangential spring, whether the
+// pair touches, and whether it sits on the Coulomb limit (plastic), each 0 or 1.
+struct ContactState {
+  double sx, sy, sz;
+  double touching, plastic;
+};
+
+// Evaluates one pair from its spring (sx, sy, sz) and gives the forces and the pair's next
+// state. Written without branches on data so that it inlines into a vectorised loop over pairs;
+// the operation order follows LAMMPS pair gran/hertz/history so that the two codes agree to
+// round-off. In a setup pass (law.advance = 0) the spring is neither advanced nor projected.
 // Real = float is the mixed-precision variant (separations are formed in double by the caller,
 // the law runs in float); it is benchmarked only, not used by the program.
 template <class Real>
-[[gnu::always_inline]] inline void evaluateContactAs(const ContactLaw& law, const ContactInput& in,
-                                                     double& sx, double& sy, double& sz,
-                                                     double& touching, double& plastic,
-                                                     ContactOutput& out) {
+[[gnu::always_inline]] inline void contactForce(const ContactLaw& law, const ContactInput& in,
+                                                double sx, double sy, double sz,
+                                                ContactOutput& out, ContactState& next) {
   const Real dx = static_cast<Real>(in.dx), dy = static_cast<Real>(in.dy),
              dz = static_cast<Real>(in.dz);
   const Real ivx = static_cast<Real>(in.vx), ivy = static_cast<Real>(in.vy),
@@ -138,12 +144,11 @@ template <class Real>
   fs2 *= scale;
   fs3 *= scale;
 
-  const bool write = advance > 0.0;
-  sx = write ? s1 : sx;
-  sy = write ? s2 : sy;
-  sz = write ? s3 : sz;
-  touching = write ? contact : touching;
-  plastic = write ? slip : plastic;
+  next.sx = s1;
+  next.sy = s2;
+  next.sz = s3;
+  next.touching = contact;
+  next.plastic = slip;
 
   out.fx = contact * (dx * ccel + fs1);
   out.fy = contact * (dy * ccel + fs2);
@@ -156,8 +161,27 @@ template <class Real>
   out.tz = -contact * radius * tor3;
 }
 
-[[gnu::always_inline]] inline void evaluateContact(const ContactLaw& law, const ContactInput& in, double& sx, double& sy,
-                            double& sz, double& touching, double& plastic, ContactOutput& out) {
+// The same, with the pair's stored state updated in place: advanced in a time step, left exactly
+// as it was in a setup pass. Reads: in, law, s*. Writes: out, and in a step s*, touching, plastic.
+template <class Real>
+[[gnu::always_inline]] inline void evaluateContactAs(const ContactLaw& law, const ContactInput& in,
+                                                     double& sx, double& sy, double& sz,
+                                                     double& touching, double& plastic,
+                                                     ContactOutput& out) {
+  ContactState next;
+  contactForce<Real>(law, in, sx, sy, sz, out, next);
+  const bool write = law.advance > 0.0;
+  sx = write ? next.sx : sx;
+  sy = write ? next.sy : sy;
+  sz = write ? next.sz : sz;
+  touching = write ? next.touching : touching;
+  plastic = write ? next.plastic : plastic;
+}
+
+[[gnu::always_inline]] inline void evaluateContact(const ContactLaw& law, const ContactInput& in,
+                                                   double& sx, double& sy, double& sz,
+                                                   double& touching, double& plastic,
+                                                   ContactOutput& out) {
   evaluateContactAs<double>(law, in, sx, sy, sz, touching, plastic, out);
 }
 
