@@ -200,3 +200,32 @@ TEST(NeighbourList, ReorderingEveryFourthRebuildFollowsTheSameTrajectory) {
   }
   EXPECT_LT(worst, 1e-10);
 }
+
+TEST(ContactKernel, SetupPassLeavesTheHistoryBitForBitAndAStepAdvancesIt) {
+  // A resumed or rebuilt state recomputes its forces with a setup pass; if that pass touched the
+  // springs, the continuation would differ from the uninterrupted run.
+  const Simulation& pile = test::densePile();
+  const ContactLaw step = ContactLaw::from(pile.params().contact, pile.params().dt);
+  ParticleStore store = pile.particles();
+  ContactHistory history = pile.history();
+  PairForceArrays pairs;
+  computeContactForces(step.setupPass(), store, pile.params().box, pile.pairs(), history, pairs);
+  EXPECT_EQ(history.sx, pile.history().sx);
+  EXPECT_EQ(history.sy, pile.history().sy);
+  EXPECT_EQ(history.sz, pile.history().sz);
+  EXPECT_EQ(history.touching, pile.history().touching);
+  EXPECT_EQ(history.plastic, pile.history().plastic);
+  ASSERT_GT(pairs.touchingPairs, 0u);
+  double largest = 0.0;
+  for (std::size_t k = 0; k < store.size(); ++k)
+    largest = std::max(largest, std::fabs(store.fz[k]));
+  EXPECT_GT(largest, 0.0) << "the setup pass must still give the contact forces";
+
+  // The law of a time step, from the same state, moves on the springs of the contacts whose
+  // surfaces move against each other.
+  computeContactForces(step, store, pile.params().box, pile.pairs(), history, pairs);
+  std::size_t moved = 0;
+  for (std::size_t k = 0; k < history.sx.size(); ++k)
+    moved += history.sx[k] != pile.history().sx[k] ? 1 : 0;
+  EXPECT_GT(moved, 0u);
+}
