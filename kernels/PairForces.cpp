@@ -8,12 +8,8 @@
 namespace chute {
 
 void PairForceArrays::resize(std::size_t pairs) {
-  // The law writes entries below the number of touching pairs only, so the zero entry stays 0.
-  for (auto* c : {&fx, &fy, &fz, &tx, &ty, &tz}) {
-    c->resize(pairs + 1);
-    (*c)[pairs] = 0.0;
-  }
-  zeroEntry = static_cast<std::uint32_t>(pairs);
+  for (auto* c : {&fx, &fy, &fz, &tx, &ty, &tz})
+    c->resize(pairs);
   active.resize(pairs);
   flag.resize(pairs);
   position.resize(pairs);
@@ -97,9 +93,9 @@ PairData pairData(const ContactLaw& law, const ParticleStore& store, const Perio
   }
 }
 
-// Writes the touching pairs of [k0, k1), ascending, to out[0 ..) and returns their number; a
-// touching pair k's place is base + (its index in out), recorded in position[k]; a pair that
-// does not touch gets the zero entry. A pair that does not touch
+// Writes the touching pairs of [k0, k1), ascending, to out[0 ..) and returns their number; pair
+// k's place is base + (its index in out), recorded in position[k] for every pair of the range
+// (for one that does not touch it is a harmless in-range index). A pair that does not touch
 // keeps zero history, so only a contact that has just opened (rare, so the branch predicts
 // well) needs its history reset.
 [[gnu::always_inline]] inline std::uint32_t compactTouching(const PairData& d,
@@ -107,13 +103,12 @@ PairData pairData(const ContactLaw& law, const ParticleStore& store, const Perio
                                                             std::ptrdiff_t k0, std::ptrdiff_t k1,
                                                             std::uint32_t* out,
                                                             std::uint32_t* position,
-                                                            std::uint32_t base,
-                                                            std::uint32_t zero) {
+                                                            std::uint32_t base) {
   const bool advance = d.law.advance > 0.0;
   std::uint32_t count = 0;
   for (std::ptrdiff_t k = k0; k < k1; ++k) {
     out[count] = static_cast<std::uint32_t>(k);
-    position[k] = flag[k] != 0 ? base + count : zero;
+    position[k] = base + count;
     count += flag[k];
     if (advance && flag[k] == 0 && d.touch[k] != 0.0)
       d.sx[k] = d.sy[k] = d.sz[k] = d.touch[k] = d.plast[k] = 0.0;
@@ -162,7 +157,7 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
       // The block's touching pairs go to active[k0 ..), the block's own part of the array.
       const std::ptrdiff_t last =
           k0 + compactTouching(d, flag, k0, k1, active + k0, position,
-                               static_cast<std::uint32_t>(k0), out.zeroEntry);
+                               static_cast<std::uint32_t>(k0));
       touching[static_cast<std::size_t>(blk)] = static_cast<std::uint32_t>(last - k0);
       if (advance) {
 #pragma omp simd
@@ -186,11 +181,15 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
     // and then the body forces of its particles, whose contact sums are now complete.
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
-      // A pair that does not touch reads the zero entry, which adds nothing (x - 0.0 == x).
       for (std::uint32_t q = xb[blk]; q < xb[blk + 1]; ++q) {
         const std::uint32_t k = xp[q], b = pj[k], m = position[k];
-        fx[b] -= d.ofx[m], fy[b] -= d.ofy[m], fz[b] -= d.ofz[m];
-        tx[b] += d.otx[m], ty[b] += d.oty[m], tz[b] += d.otz[m];
+        const bool on = flag[k] != 0; // entry m belongs to another pair if k does not touch
+        fx[b] -= on ? d.ofx[m] : 0.0;
+        fy[b] -= on ? d.ofy[m] : 0.0;
+        fz[b] -= on ? d.ofz[m] : 0.0;
+        tx[b] += on ? d.otx[m] : 0.0;
+        ty[b] += on ? d.oty[m] : 0.0;
+        tz[b] += on ? d.otz[m] : 0.0;
       }
       if (body) {
         const BodyForce g = *body;
@@ -229,7 +228,7 @@ void evaluatePairs(const ContactLaw& law, const ParticleStore& store, const Peri
     offset.assign(static_cast<std::size_t>(nt) + 1, 0);
     const std::ptrdiff_t lo = pairs * tid / nt, hi = pairs * (tid + 1) / nt;
     markTouching(d, flag, lo, hi);
-    offset[me + 1] = compactTouching(d, flag, lo, hi, candidates + lo, position, 0, out.zeroEntry);
+    offset[me + 1] = compactTouching(d, flag, lo, hi, candidates + lo, position, 0);
 #pragma omp barrier
 #pragma omp single
     for (int t = 0; t < nt; ++t)

@@ -14,16 +14,14 @@
 namespace chute {
 
 // The force on i[k] and the torque on each member of every touching pair k of the last
-// evaluation, stored compactly: pair k's entry is position[k], and active[position[k]] == k.
-// A pair that does not touch (flag[k] == 0) points at the zero entry, one past the entries of
-// all pairs, so that a sum over pairs can read every pair's entry without a test.
+// evaluation, stored compactly: pair k's entry is position[k], meaningful only where flag[k] is
+// 1 (the pair touches). active[position[k]] == k for a touching pair.
 struct PairForceArrays {
   AlignedVector<double> fx, fy, fz, tx, ty, tz;
   // Scratch kept between steps so the hot path allocates nothing.
   AlignedVector<std::uint32_t> active, flag, position;
   std::vector<std::uint32_t> blockTouching; // touching pairs per block
   std::size_t touchingPairs = 0;
-  std::uint32_t zeroEntry = 0;
   // Scratch of the benchmarks' flat evaluation (computePairForces) alone.
   AlignedVector<std::uint32_t> flatCandidates;
   std::vector<std::uint32_t> flatOffsets;
