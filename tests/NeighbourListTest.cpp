@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <map>
 #include <numeric>
+#include <random>
+#include <set>
 
 #include "BruteForceReference.hpp"
 #include "TestSystems.hpp"
@@ -23,6 +25,80 @@ std::map<std::pair<int, int>, bool> engineContacts(const Simulation& sim) {
   return c;
 }
 } // namespace
+
+namespace {
+using IdPairs = std::set<std::pair<int, int>>;
+
+// Every pair closer than cutoff (nearest image), by testing each particle against every other,
+// bed-bed pairs left out: the set the list must hold.
+IdPairs pairsWithin(const ParticleStore& p, const PeriodicBox& box, double cutoff) {
+  IdPairs all;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    for (std::size_t b = a + 1; b < p.size(); ++b) {
+      if (!p.isMobile(a) && !p.isMobile(b))
+        continue;
+      const double dx = box.wrapDx(p.x[a] - p.x[b]), dy = box.wrapDy(p.y[a] - p.y[b]);
+      const double dz = p.z[a] - p.z[b];
+      if (dx * dx + dy * dy + dz * dz < cutoff * cutoff)
+        all.insert({std::min(p.id[a], p.id[b]), std::max(p.id[a], p.id[b])});
+    }
+  return all;
+}
+
+IdPairs listed(const ParticleStore& p, const VerletList& l) {
+  IdPairs got;
+  for (std::size_t k = 0; k < l.size(); ++k) {
+    EXPECT_LT(l.i[k], l.j[k]);
+    if (k > 0)
+      EXPECT_TRUE(l.i[k - 1] < l.i[k] || (l.i[k - 1] == l.i[k] && l.j[k - 1] < l.j[k]))
+          << "pairs must be in canonical (i, j) order, at pair " << k;
+    got.insert({std::min(p.id[l.i[k]], p.id[l.j[k]]), std::max(p.id[l.i[k]], p.id[l.j[k]])});
+  }
+  EXPECT_EQ(got.size(), l.size()) << "a pair is listed twice";
+  return got;
+}
+} // namespace
+
+// The list against a test of every pair: in a settled pile (Morton-sorted, and binned without
+// sorting after a shuffle), and in a box only 3 cells wide, where the periodic neighbours of a
+// cell on one side are the cells on the other.
+TEST(NeighbourList, HoldsExactlyThePairsWithinTheCutoff) {
+  const double cutoff = 1.1;
+  ParticleStore pile = test::densePile().particles();
+  const PeriodicBox box = test::densePile().params().box;
+  MortonCellList cells;
+  VerletList list;
+  cells.sortAndBin(pile, box, cutoff);
+  list.build(pile, box, cells, cutoff);
+  const IdPairs expected = pairsWithin(pile, box, cutoff);
+  ASSERT_GT(expected.size(), 1000u);
+  EXPECT_EQ(listed(pile, list), expected);
+
+  std::vector<std::uint32_t> order(pile.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::mt19937 rng(3);
+  std::shuffle(order.begin(), order.end(), rng);
+  pile.permute(order);
+  cells.bin(pile, box, cutoff);
+  list.build(pile, box, cells, cutoff);
+  EXPECT_EQ(listed(pile, list), expected);
+
+  // A 3.4 x 3.35 d box with a dense random gas (overlaps do not matter to the list), some of it
+  // frozen, positions also outside [0, L) so that folding is exercised.
+  ParticleStore gas;
+  const PeriodicBox narrow{3.4, 3.35};
+  std::uniform_real_distribution<double> u(-0.5, 1.5);
+  for (int k = 0; k < 400; ++k)
+    gas.add(k, k % 7 == 0 ? ParticleType::Bed : ParticleType::Mobile, narrow.lx * u(rng),
+            narrow.ly * u(rng), 6.0 * u(rng));
+  cells.sortAndBin(gas, narrow, cutoff);
+  ASSERT_EQ(cells.nx(), 3);
+  ASSERT_EQ(cells.ny(), 3);
+  list.build(gas, narrow, cells, cutoff);
+  const IdPairs gasPairs = pairsWithin(gas, narrow, cutoff);
+  ASSERT_GT(gasPairs.size(), 1000u);
+  EXPECT_EQ(listed(gas, list), gasPairs);
+}
 
 TEST(NeighbourList, SameContactsAndTrajectoryAsBruteForceAcrossRebuilds) {
   const Simulation& pile = test::densePile();

@@ -10,71 +10,128 @@
 
 namespace chute {
 
+namespace {
+// The 13 cell offsets of a half stencil: with the cell itself, every pair of neighbouring
+// cells is visited exactly once (the box has at least 3 cells in x and y, so the 26 offsets
+// reach 26 different cells).
+struct Offset {
+  int dx, dy, dz;
+};
+constexpr Offset kHalfStencil[13] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
+                                     {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+                                     {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
+
+int wrapCell(int c, int n) { return c < 0 ? c + n : (c >= n ? c - n : c); }
+} // namespace
+
 void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
                        const MortonCellList& cells, double cutoff) {
   const std::size_t n = store.size();
   const double cut2 = cutoff * cutoff;
-  std::vector<std::vector<std::uint32_t>> localI, localJ;
+  const int nx = cells.nx(), ny = cells.ny(), nz = cells.nz();
+  const double *x = store.x.data(), *y = store.y.data(), *z = store.z.data();
+  const double* im = store.invMass.data();
+  auto& found = scratch_.found;
 
+  // Cell pairs, each visited once: a pair of particles is found once, from whichever cell
+  // holds it, and stored as (smaller slot, larger slot). The distance is the force loop's
+  // (nearest image of the difference), and it is symmetric, so the pair set is exactly that
+  // of a test of every particle against every other.
 #pragma omp parallel
   {
-    const int nt = omp_get_num_threads();
-    const int tid = omp_get_thread_num();
 #pragma omp single
-    {
-      localI.assign(nt, {});
-      localJ.assign(nt, {});
-    }
-    // Contiguous slot blocks, concatenated in order: the list is the same for any thread count.
-    const std::size_t lo = n * tid / nt, hi = n * (tid + 1) / nt;
-    auto& li = localI[tid];
-    auto& lj = localJ[tid];
-    li.reserve((hi - lo) * 8);
-    lj.reserve((hi - lo) * 8);
-    for (std::size_t a = lo; a < hi; ++a) {
-      int cx, cy, cz;
-      cells.cellOf(store.x[a], store.y[a], store.z[a], cx, cy, cz);
-      const bool aMobile = store.invMass[a] > 0.0;
-      const std::size_t start = lj.size();
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int zz = cz + dz;
-        if (zz < 0 || zz >= cells.nz())
-          continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int yy = (cy + dy + cells.ny()) % cells.ny();
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int xx = (cx + dx + cells.nx()) % cells.nx();
-            for (std::uint32_t m = cells.begin(xx, yy, zz); m < cells.end(xx, yy, zz); ++m) {
-              const std::uint32_t b = cells.slot(m);
-              if (b <= a || (!aMobile && store.invMass[b] == 0.0))
-                continue;
-              const double ddx = box.wrapDx(store.x[a] - store.x[b]);
-              const double ddy = box.wrapDy(store.y[a] - store.y[b]);
-              const double ddz = store.z[a] - store.z[b];
-              if (ddx * ddx + ddy * ddy + ddz * ddz < cut2)
-                lj.push_back(b);
+    found.resize(static_cast<std::size_t>(omp_get_num_threads()));
+    auto& out = found[static_cast<std::size_t>(omp_get_thread_num())];
+    out.clear();
+    // The candidates of one cell: its own particles first, then those of its 13 forward
+    // neighbours, copied contiguously so that the distance test is one SIMD loop.
+    std::vector<std::uint32_t> slot, hit;
+    AlignedVector<double> cx_, cy_, cz_, cim;
+#pragma omp for schedule(dynamic, 16) collapse(2)
+    for (int cz = 0; cz < nz; ++cz)
+      for (int cy = 0; cy < ny; ++cy)
+        for (int cx = 0; cx < nx; ++cx) {
+          const std::uint32_t m0 = cells.begin(cx, cy, cz), m1 = cells.end(cx, cy, cz);
+          if (m0 == m1)
+            continue;
+          slot.clear();
+          for (std::uint32_t m = m0; m < m1; ++m)
+            slot.push_back(cells.slot(m));
+          for (const Offset& o : kHalfStencil) {
+            const int zz = cz + o.dz;
+            if (zz >= nz)
+              continue;
+            const int yy = wrapCell(cy + o.dy, ny), xx = wrapCell(cx + o.dx, nx);
+            const std::uint32_t q0 = cells.begin(xx, yy, zz), q1 = cells.end(xx, yy, zz);
+            for (std::uint32_t m = q0; m < q1; ++m)
+              slot.push_back(cells.slot(m));
+          }
+          const std::size_t count = slot.size();
+          cx_.resize(count), cy_.resize(count), cz_.resize(count), cim.resize(count);
+          hit.resize(count);
+          for (std::size_t q = 0; q < count; ++q) {
+            const std::uint32_t b = slot[q];
+            cx_[q] = x[b], cy_[q] = y[b], cz_[q] = z[b], cim[q] = im[b];
+          }
+          const double *px = cx_.data(), *py = cy_.data(), *pz = cz_.data(), *pm = cim.data();
+          std::uint32_t* h = hit.data();
+          for (std::size_t p = 0; p < m1 - m0; ++p) {
+            const double ax = px[p], ay = py[p], az = pz[p];
+            const bool aBed = pm[p] == 0.0;
+#pragma omp simd
+            for (std::size_t q = p + 1; q < count; ++q) {
+              const double ddx = box.wrapDx(ax - px[q]), ddy = box.wrapDy(ay - py[q]);
+              const double ddz = az - pz[q];
+              h[q] = ddx * ddx + ddy * ddy + ddz * ddz < cut2 && !(aBed && pm[q] == 0.0);
             }
+            const std::uint32_t a = slot[p];
+            for (std::size_t q = p + 1; q < count; ++q)
+              if (h[q]) {
+                out.push_back(std::min(a, slot[q]));
+                out.push_back(std::max(a, slot[q]));
+              }
           }
         }
-      }
-      std::sort(lj.begin() + static_cast<std::ptrdiff_t>(start), lj.end());
-      li.resize(lj.size(), static_cast<std::uint32_t>(a));
-    }
   }
 
+  // Canonical (i, j) order by two counting sorts (on j, then stably on i): the result depends
+  // on the pair set alone, not on how the cells were shared between threads.
   std::size_t total = 0;
-  for (const auto& l : localJ)
-    total += l.size();
-  i.clear();
-  j.clear();
-  i.reserve(total);
-  j.reserve(total);
-  for (std::size_t t = 0; t < localI.size(); ++t) {
-    i.insert(i.end(), localI[t].begin(), localI[t].end());
-    j.insert(j.end(), localJ[t].begin(), localJ[t].end());
+  for (std::size_t t = 0; t < found.size(); ++t)
+    total += found[t].size() / 2;
+  std::vector<std::uint32_t>& byJ = scratch_.byJ;
+  std::vector<std::uint32_t>& begin = scratch_.begin;
+  byJ.resize(2 * total);
+  begin.resize(n + 1);
+  const auto prefixSum = [&] {
+    for (std::size_t s = 0; s < n; ++s)
+      begin[s + 1] += begin[s];
+  };
+  std::fill(begin.begin(), begin.end(), 0u);
+  for (std::size_t t = 0; t < found.size(); ++t)
+    for (std::size_t q = 0; q < found[t].size(); q += 2)
+      ++begin[found[t][q + 1] + 1];
+  prefixSum();
+  for (std::size_t t = 0; t < found.size(); ++t)
+    for (std::size_t q = 0; q < found[t].size(); q += 2) {
+      const std::uint32_t k = begin[found[t][q + 1]]++;
+      byJ[2 * k] = found[t][q];
+      byJ[2 * k + 1] = found[t][q + 1];
+    }
+  std::fill(begin.begin(), begin.end(), 0u);
+  for (std::size_t q = 0; q < byJ.size(); q += 2)
+    ++begin[byJ[q] + 1];
+  prefixSum();
+  i.resize(total);
+  j.resize(total);
+  for (std::size_t q = 0; q < byJ.size(); q += 2) {
+    const std::uint32_t k = begin[byJ[q]]++;
+    i[k] = byJ[q];
+    j[k] = byJ[q + 1];
   }
 
-  arrangeInBlocks(n);
+  blockSlots = blockSlotsFor(n);
+  indexBlocks(n);
 }
 
 std::size_t VerletList::blockSlotsFor(std::size_t n) {
@@ -84,7 +141,6 @@ std::size_t VerletList::blockSlotsFor(std::size_t n) {
 std::vector<std::uint32_t> VerletList::arrangeInBlocks(std::size_t n) {
   const std::size_t pairs = i.size();
   blockSlots = blockSlotsFor(n);
-  const std::size_t block = blockSlots;
   // Canonical order, by (i, j), which is how build() leaves the pairs. Consecutive pairs then
   // share their first member, which keeps the sum's particle data in cache (measured faster
   // than an edge-coloured order, README).
@@ -103,29 +159,37 @@ std::vector<std::uint32_t> VerletList::arrangeInBlocks(std::size_t n) {
     i.swap(ni);
     j.swap(nj);
   }
+  indexBlocks(n);
+  return from;
+}
+
+void VerletList::indexBlocks(std::size_t n) {
+  const std::size_t pairs = i.size();
+  const std::size_t block = blockSlots;
+  const int shift = std::countr_zero(block); // blocks are a power of two: slot >> shift
 
   // Blocks: the pairs whose first member lies in one run of block slots, contiguous in
   // canonical order. Slots are Morton-ordered, so a block is a compact blob of the pile.
   const std::size_t blocks = (n + block - 1) / block;
   blockPairBegin.assign(blocks + 1, 0);
   for (std::size_t k = 0; k < pairs; ++k)
-    ++blockPairBegin[i[k] / block + 1];
+    ++blockPairBegin[(i[k] >> shift) + 1];
   for (std::size_t b = 0; b < blocks; ++b)
     blockPairBegin[b + 1] += blockPairBegin[b];
 
   // Pairs reaching into another block, by the block of their second member, ascending.
   crossBegin.assign(blocks + 1, 0);
   for (std::size_t k = 0; k < pairs; ++k)
-    if (i[k] / block != j[k] / block)
-      ++crossBegin[j[k] / block + 1];
+    if (i[k] >> shift != j[k] >> shift)
+      ++crossBegin[(j[k] >> shift) + 1];
   for (std::size_t b = 0; b < blocks; ++b)
     crossBegin[b + 1] += crossBegin[b];
   crossPairs.resize(crossBegin[blocks]);
-  std::vector<std::uint32_t> fill(crossBegin.begin(), crossBegin.end() - 1);
+  std::vector<std::uint32_t>& fill = scratch_.fill;
+  fill.assign(crossBegin.begin(), crossBegin.end() - 1);
   for (std::size_t k = 0; k < pairs; ++k)
-    if (i[k] / block != j[k] / block)
-      crossPairs[fill[j[k] / block]++] = static_cast<std::uint32_t>(k);
-  return from;
+    if (i[k] >> shift != j[k] >> shift)
+      crossPairs[fill[j[k] >> shift]++] = static_cast<std::uint32_t>(k);
 }
 
 } // namespace chute

@@ -42,6 +42,15 @@ struct VerletList {
   // a checkpoint gets back exactly its order. Returns the permutation: pair k now was pair
   // from[k].
   std::vector<std::uint32_t> arrangeInBlocks(std::size_t n);
+
+private:
+  // Indexes the blocks and cross pairs of pairs already in canonical order.
+  void indexBlocks(std::size_t n);
+  // Kept between builds, so that a rebuild allocates (and page-faults) nothing new.
+  struct BuildScratch {
+    std::vector<std::vector<std::uint32_t>> found; // per thread: (i, j) pairs, i < j
+    std::vector<std::uint32_t> byJ, begin, fill;
+  } scratch_;
 };
 
 } // namespace chute
