@@ -13,6 +13,7 @@
 #include <signal.h>
 
 #include "ScratchFiles.hpp"
+#include "io/Checkpoint.hpp"
 
 namespace fs = std::filesystem;
 
@@ -106,4 +107,64 @@ TEST(Resume, QuickSweepRunsEveryStageAndResumesAfterAKill) {
   ASSERT_EQ(run("resume --quiet --no-plots " + cut.string()), 0);
   EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
   EXPECT_EQ(slurp(cut / "sweep.csv"), table);
+}
+
+// The samples of the average under way in a checkpoint's protocol state ("average N ..."), or
+// -1 when the file cannot be read (not written yet, or being replaced).
+long samplesInAverage(const fs::path& file) {
+  try {
+    const std::string st = chute::readCheckpoint(file.string()).protocolState;
+    const auto at = st.find("\naverage ");
+    return at == std::string::npos ? 0 : std::stol(st.substr(at + 9));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+// A kill in the middle of an average: the checkpoint taken there carries the samples so far and
+// the accumulated analysis, and the resumed sweep finishes the same average, so that the table,
+// every analysis file of the angle and the final state equal those of an uninterrupted sweep.
+TEST(Resume, ASweepKilledInTheMiddleOfAnAverageContinuesItBitForBit) {
+  const std::string sweep = "sweep --quick --quiet --no-plots --set n=500 --set lx=6 --set ly=6 "
+                            "--set sweep_angles=24 --set sweep_min_angle=24 "
+                            "--set checkpoint_every=0.5 --set average_time=6 "
+                            "--set stiff_point=false";
+  const fs::path whole = scratch("avg");
+  ASSERT_EQ(run(sweep + " --out " + whole.string()), 0);
+
+  const fs::path cut = scratch("avgcut");
+  const fs::path pidFile = scratch("avgpid");
+  ASSERT_EQ(std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + sweep +
+                         " --out " + cut.string() + " > /dev/null 2>&1 & echo $! > " +
+                         pidFile.string())
+                            .c_str()),
+            0);
+  long samples = 0;
+  for (int k = 0; k < 6000 && samples <= 0; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    samples = samplesInAverage(cut / "checkpoint.chk");
+  }
+  ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0)
+      << "the sweep ended before it could be killed";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_GT(samples, 0) << "no checkpoint was taken inside the average";
+  ASSERT_LT(samples, 30) << "the checkpoint must be taken before the average is complete";
+  ASSERT_FALSE(fs::exists(cut / "sweep.csv") &&
+               slurp(cut / "sweep.csv").find("\n24,") != std::string::npos)
+      << "killed after the average was done";
+  const auto after = samplesInAverage(cut / "checkpoint.chk"); // the one the resume starts from
+  ASSERT_GT(after, 0);
+  ASSERT_LT(after, 30);
+
+  ASSERT_EQ(run("resume --quiet --no-plots " + cut.string()), 0);
+  EXPECT_EQ(slurp(cut / "sweep.csv"), slurp(whole / "sweep.csv"));
+  EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
+  const fs::path angle = "angle_24.00_flowing";
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(whole / angle)) {
+    EXPECT_TRUE(slurp(cut / angle / e.path().filename()) == slurp(e.path()))
+        << e.path().filename() << " differs from the uninterrupted sweep's";
+    ++files;
+  }
+  EXPECT_GE(files, 10u);
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "analysis/PileGeometry.hpp"
+#include "io/BinaryArchive.hpp"
 
 namespace chute {
 
@@ -52,6 +53,58 @@ AnalysisResults Analysis::results() const {
   if (profiles_)
     r.profiles = profiles_->result();
   return r;
+}
+
+namespace {
+constexpr std::uint64_t kStateTag = 0x4348555445414e31ULL; // "CHUTEAN1"
+}
+
+std::string Analysis::saveState() const {
+  BinaryWriter w;
+  w.pod(kStateTag);
+  w.pod<std::uint64_t>(frames_);
+  w.pod(firstStep_);
+  w.pod(lastStep_);
+  w.pod(firstTime_);
+  w.pod(lastTime_);
+  w.pod(theta_);
+  w.pod(mu_);
+  w.pod(box_);
+  // visit() only reads through the writer, so the const_casts write nothing.
+  const_cast<ContactStatistics&>(contacts_).visit(w);
+  const_cast<StructureFactor&>(sq_).visit(w);
+  w.pod<std::uint8_t>(frames_ > 0);
+  if (frames_ > 0) {
+    const_cast<DepthProfiles&>(*profiles_).visit(w);
+    const_cast<PairCorrelation&>(*gr_).visit(w);
+  }
+  return w.bytes();
+}
+
+void Analysis::restoreState(const std::string& bytes, const std::string& source) {
+  BinaryReader r(bytes, source);
+  if (r.pod<std::uint64_t>() != kStateTag)
+    throw std::runtime_error(source + ": corrupt checkpoint: not an analysis state");
+  frames_ = r.pod<std::uint64_t>();
+  firstStep_ = r.pod<std::int64_t>();
+  lastStep_ = r.pod<std::int64_t>();
+  firstTime_ = r.pod<double>();
+  lastTime_ = r.pod<double>();
+  theta_ = r.pod<double>();
+  mu_ = r.pod<double>();
+  box_ = r.pod<PeriodicBox>();
+  contacts_.visit(r);
+  sq_.visit(r);
+  profiles_.reset();
+  gr_.reset();
+  if (r.pod<std::uint8_t>() != 0) {
+    profiles_.emplace(p_, 1.0); // its bins come from the state
+    profiles_->visit(r);
+    gr_.emplace(p_, box_);
+    gr_->visit(r);
+  }
+  if (!r.done())
+    throw std::runtime_error(source + ": corrupt checkpoint: trailing bytes in the analysis state");
 }
 
 } // namespace chute

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "analysis/AnalysisParams.hpp"
 #include "analysis/ContactStatistics.hpp"
@@ -33,6 +34,11 @@ public:
   void add(const Snapshot& s);
   std::size_t frames() const { return frames_; }
   AnalysisResults results() const;
+  // Everything accumulated so far, exactly: a checkpoint taken in the middle of an average
+  // carries it, and restoreState on an Analysis of the same parameters continues from it.
+  std::string saveState() const;
+  // Throws a one-line std::runtime_error naming `source` when the bytes are not such a state.
+  void restoreState(const std::string& bytes, const std::string& source);
 
 private:
   AnalysisParams p_;

@@ -59,6 +59,12 @@ public:
   // length. The blocks must be longer than the correlation time for the errors to hold; with
   // the default ten blocks a run of many correlation times is needed.
   PooledSums pooled(std::size_t blocks) const;
+  // The whole state, for checkpoints (io/BinaryArchive).
+  template <class Archive> void visit(Archive& a) {
+    a(channels_);
+    a(frames_);
+    a(data_);
+  }
 
 private:
   std::size_t channels_;

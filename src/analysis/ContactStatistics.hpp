@@ -59,6 +59,12 @@ public:
   explicit ContactStatistics(const AnalysisParams& p);
   void add(const Snapshot& s, const PileGeometry& g);
   ContactStatisticsResult result() const;
+  template <class Archive> void visit(Archive& a) {
+    a(fLinear_);
+    a(zeta_);
+    a(fLog_);
+    series_.visit(a);
+  }
 
 private:
   AnalysisParams p_;

@@ -70,6 +70,12 @@ public:
   DepthProfiles(const AnalysisParams& p, double hMax);
   void add(const Snapshot& s, const PileGeometry& g);
   DepthProfilesResult result() const;
+  template <class Archive> void visit(Archive& a) {
+    a(bins_);
+    a(area_);
+    a(tanTheta_);
+    series_.visit(a);
+  }
 
 private:
   AnalysisParams p_;

@@ -35,6 +35,11 @@ public:
   void add(const Snapshot& s, const Slab& centres, double partnerMargin = 0.0);
   PairCorrelationResult result() const;
   const LinearBins& bins() const { return bins_; }
+  template <class Archive> void visit(Archive& a) {
+    a(blocks_);
+    a(bins_);
+    series_.visit(a);
+  }
 
 private:
   std::size_t blocks_;

@@ -48,6 +48,12 @@ public:
   explicit StructureFactor(const AnalysisParams& p);
   void add(const Snapshot& s, const Slab& slab);
   StructureFactorResult result() const;
+  template <class Archive> void visit(Archive& a) {
+    a(bins_);
+    series_.visit(a);
+    a(sMax_);
+    a(qOfMax_);
+  }
 
 private:
   AnalysisParams p_;

@@ -263,6 +263,7 @@ SweepRow resumeBranch(const fs::path& work, Checkpoint c, const Job& jobIn,
   protocol.stopAfter(job.index);
   protocol.restore(protocolState);
   session.restoreRows(protocol.results());
+  session.restoreAngleAnalysis(c.analysisState, (work / kCheckpointFile).string());
   protocol.run(sim, session, protocolState);
   return completeBranch(root, work, settings, sim, protocol, session);
 }
@@ -483,6 +484,7 @@ int resumeSource(const fs::path& root, Checkpoint c, const std::string& protocol
     protocol.stopAfter(0);
     protocol.restore(protocolState);
     session.restoreRows(protocol.results());
+    session.restoreAngleAnalysis(c.analysisState, (root / kCheckpointFile).string());
     protocol.run(sim, session, protocolState);
     saveSource(root, settings, sim, protocol);
   }
@@ -533,6 +535,7 @@ int resumeTail(const fs::path& root, Checkpoint c, const std::string& protocolSt
   TiltProtocol protocol(cfg.protocol, cfg.bulk);
   protocol.restore(protocolState);
   session.restoreRows(protocol.results());
+  session.restoreAngleAnalysis(c.analysisState, (root / kCheckpointFile).string());
   return finishTail(root, sim, protocol, session);
 }
 

@@ -265,6 +265,14 @@ void RunSession::restoreRows(const std::vector<AngleResult>& rows) {
   }
 }
 
+void RunSession::restoreAngleAnalysis(const std::string& state, const std::string& source) {
+  angleAnalysis_.reset();
+  if (state.empty())
+    return;
+  angleAnalysis_.emplace(analysisParamsFor(cfg_));
+  angleAnalysis_->restoreState(state, source);
+}
+
 void RunSession::maybeCheckpoint(const Simulation& sim, const std::string& protocolState) {
   if (checkpointSteps_ <= 0)
     return;
@@ -289,6 +297,8 @@ void RunSession::writeCheckpoint(const Simulation& sim, const std::string& proto
   c.dumpBytes = fileBytes(out / kDump);
   c.contactBytes = fileBytes(out / kContacts);
   c.state = sim.exportState();
+  if (angleAnalysis_)
+    c.analysisState = angleAnalysis_->saveState();
   chute::writeCheckpoint((out / kCheckpoint).string(), c);
   lastCheckpoint_ = sim.stepCount();
 }
@@ -513,6 +523,7 @@ int resumeCommand(const std::string& runDir, const RunOptions& optIn) {
   TiltProtocol protocol(cfg.protocol, cfg.bulk);
   protocol.restore(protocolState);
   session.restoreRows(protocol.results());
+  session.restoreAngleAnalysis(c.analysisState, (dir / kCheckpoint).string());
   protocol.run(sim, session, protocolState);
   finishSerialSweep(sim, protocol, session, cfg, opt);
   return 0;

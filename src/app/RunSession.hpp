@@ -69,6 +69,9 @@ public:
   // Rows completed before a resume (from the protocol's own record); their contact statistics
   // come from the angle folders.
   void restoreRows(const std::vector<AngleResult>& rows);
+  // The analysis of an average that a checkpoint interrupted (Checkpoint::analysisState; empty
+  // when the checkpoint was not taken inside an average). `source` names the file for errors.
+  void restoreAngleAnalysis(const std::string& state, const std::string& source);
   void setRows(std::vector<SweepRow> rows) { rows_ = std::move(rows); }
   // A row measured elsewhere (the stiff point) joins the table.
   void addRow(const SweepRow& row);

@@ -1,5 +1,6 @@
-// Binary checkpoint format, version 1 (little-endian, as written by x86-64):
-//   "CHUTECK1" | u64 payload bytes | payload | u64 FNV-1a hash of the payload
+// Binary checkpoint format, version 2 (little-endian, as written by x86-64):
+//   "CHUTECK2" | u64 payload bytes | payload | u64 FNV-1a hash of the payload
+// Version 2 adds the analysis state at the end of the payload; version 1 files still load.
 #include "io/Checkpoint.hpp"
 
 #include <cstring>
@@ -10,11 +11,12 @@
 #include <fmt/format.h>
 
 #include "io/AtomicFile.hpp"
+#include "io/BinaryArchive.hpp"
 
 namespace chute {
 
 namespace {
-constexpr char kMagic[8] = {'C', 'H', 'U', 'T', 'E', 'C', 'K', '1'};
+constexpr char kMagic[8] = {'C', 'H', 'U', 'T', 'E', 'C', 'K', '2'};
 
 std::uint64_t fnv1a(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -22,63 +24,6 @@ std::uint64_t fnv1a(const std::string& bytes) {
     h = (h ^ c) * 1099511628211ULL;
   return h;
 }
-
-class Writer {
-public:
-  template <class T> void pod(const T& v) {
-    buf_.append(reinterpret_cast<const char*>(&v), sizeof v);
-  }
-  void text(const std::string& s) {
-    pod<std::uint64_t>(s.size());
-    buf_ += s;
-  }
-  template <class T, class A> void column(const std::vector<T, A>& v) {
-    pod<std::uint64_t>(v.size());
-    buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-  }
-  const std::string& bytes() const { return buf_; }
-
-private:
-  std::string buf_;
-};
-
-class Reader {
-public:
-  Reader(const std::string& bytes, const std::string& path) : b_(bytes), path_(path) {}
-  template <class T> T pod() {
-    need(sizeof(T));
-    T v;
-    std::memcpy(&v, b_.data() + at_, sizeof v);
-    at_ += sizeof v;
-    return v;
-  }
-  std::string text() {
-    const auto n = pod<std::uint64_t>();
-    need(n);
-    std::string s = b_.substr(at_, n);
-    at_ += n;
-    return s;
-  }
-  template <class T, class A> void column(std::vector<T, A>& v, std::uint64_t expected) {
-    const auto n = pod<std::uint64_t>();
-    if (n != expected)
-      throw std::runtime_error(fmt::format("{}: corrupt checkpoint: a column has {} entries, expected {}", path_, n, expected));
-    need(n * sizeof(T));
-    v.resize(n);
-    std::memcpy(v.data(), b_.data() + at_, n * sizeof(T));
-    at_ += n * sizeof(T);
-  }
-  bool done() const { return at_ == b_.size(); }
-
-private:
-  void need(std::uint64_t n) const {
-    if (n > b_.size() - at_)
-      throw std::runtime_error(fmt::format("{}: corrupt checkpoint: a record runs past the end", path_));
-  }
-  const std::string& b_;
-  std::string path_;
-  std::size_t at_ = 0;
-};
 
 template <class Store, class F> void eachColumn(Store& p, F&& f) {
   for (auto* c : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
@@ -88,7 +33,7 @@ template <class Store, class F> void eachColumn(Store& p, F&& f) {
 } // namespace
 
 void writeCheckpoint(const std::string& path, const Checkpoint& c) {
-  Writer w;
+  BinaryWriter w;
   w.text(c.configToml);
   w.text(c.protocolState);
   w.pod(c.thermoBytes);
@@ -112,6 +57,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
   for (const auto* h : {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching,
                         &s.history.plastic})
     w.column(*h);
+  w.text(c.analysisState);
   const std::string& payload = w.bytes();
   writeFileAtomically(path, [&](std::ostream& out) {
     out.write(kMagic, sizeof kMagic);
@@ -129,9 +75,10 @@ Checkpoint readCheckpoint(const std::string& path) {
   const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (file.size() < sizeof kMagic + 16 || std::memcmp(file.data(), kMagic, 7) != 0)
     throw std::runtime_error(fmt::format("{}: not a chute checkpoint", path));
-  if (file[7] != kMagic[7])
-    throw std::runtime_error(
-        fmt::format("{}: checkpoint format version {}, this chute reads version 1", path, file[7]));
+  const char version = file[7];
+  if (version != '1' && version != '2')
+    throw std::runtime_error(fmt::format(
+        "{}: checkpoint format version {}, this chute reads versions 1 and 2", path, version));
   std::uint64_t n = 0, hash = 0;
   std::memcpy(&n, file.data() + 8, sizeof n);
   if (file.size() != 8 + 8 + n + 8)
@@ -142,7 +89,7 @@ Checkpoint readCheckpoint(const std::string& path) {
   if (hash != fnv1a(payload))
     throw std::runtime_error(fmt::format("{}: corrupt checkpoint: checksum mismatch", path));
 
-  Reader r(payload, path);
+  BinaryReader r(payload, path);
   Checkpoint c;
   c.configToml = r.text();
   c.protocolState = r.text();
@@ -167,6 +114,8 @@ Checkpoint readCheckpoint(const std::string& path) {
   for (auto* h : {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching,
                   &s.history.plastic})
     r.column(*h, pairs);
+  if (version >= '2')
+    c.analysisState = r.text();
   if (!r.done())
     throw std::runtime_error(fmt::format("{}: corrupt checkpoint: trailing bytes", path));
   for (std::size_t k = 0; k < pairs; ++k)

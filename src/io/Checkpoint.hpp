@@ -16,6 +16,8 @@ struct Checkpoint {
   std::uint64_t dumpBytes = 0;   // length of dump.lammpstrj when the checkpoint was taken
   std::uint64_t contactBytes = 0; // length of dump.contacts when the checkpoint was taken
   SimulationState state;
+  // The accumulated analysis of the angle being averaged (Analysis::saveState), or empty.
+  std::string analysisState;
 };
 
 // Temporary file, fsync, rename: a kill at any moment leaves the previous checkpoint intact.

@@ -161,16 +161,22 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
       }
       host.maybeCheckpoint(sim, serialize());
     } else if (stage_ == Stage::Average) {
-      const auto n = std::max<std::int64_t>(1, std::llround(p_.average / p_.sampleEvery));
-      std::vector<double> ke, phi;
-      for (std::int64_t k = 0; k < n; ++k) {
+      const auto n = static_cast<std::size_t>(
+          std::max<std::int64_t>(1, std::llround(p_.average / p_.sampleEvery)));
+      // Sample by sample, with a checkpoint allowed after each: a resumed run continues the
+      // average where it was (the host's checkpoint carries its analysis of the samples).
+      while (averageKe_.size() < n) {
         host.advance(sim, sampleSteps, "averaging steady flow at " + label);
         const Observables o = measure(sim, bulk_);
-        ke.push_back(o.keTrans);
-        phi.push_back(o.phiBulk);
+        averageKe_.push_back(o.keTrans);
+        averagePhi_.push_back(o.phiBulk);
         host.sample(sim, theta_, AngleState::Flowing);
+        if (averageKe_.size() < n)
+          host.maybeCheckpoint(sim, serialize());
       }
-      const MeanError k = blockAverage(ke), f = blockAverage(phi);
+      const MeanError k = blockAverage(averageKe_), f = blockAverage(averagePhi_);
+      averageKe_.clear();
+      averagePhi_.clear();
       results_.push_back({theta_, AngleState::Flowing, waited_, k.mean, k.error, f.mean, f.error,
                           static_cast<int>(n)});
       rowDone(sim, host);
@@ -214,6 +220,10 @@ std::string TiltProtocol::serialize() const {
     out << hex(r.thetaDeg) << " " << static_cast<int>(r.state) << " " << hex(r.tSteady) << " "
         << hex(r.ke) << " " << hex(r.keErr) << " " << hex(r.phi) << " " << hex(r.phiErr) << " "
         << r.configurations << "\n";
+  out << "average " << averageKe_.size();
+  for (std::size_t k = 0; k < averageKe_.size(); ++k)
+    out << " " << hex(averageKe_[k]) << " " << hex(averagePhi_[k]);
+  out << "\n";
   return out.str();
 }
 
@@ -252,6 +262,21 @@ void TiltProtocol::deserialize(const std::string& text) {
     r.phi = unhex(phi);
     r.phiErr = unhex(phie);
     results_.push_back(r);
+  }
+  // The samples of an average under way (absent in states written before there were any).
+  averageKe_.clear();
+  averagePhi_.clear();
+  if (in >> word) {
+    std::size_t m = 0;
+    if (word != "average" || !(in >> m))
+      fail();
+    for (std::size_t k = 0; k < m; ++k) {
+      std::string ke, phi;
+      if (!(in >> ke >> phi))
+        fail();
+      averageKe_.push_back(unhex(ke));
+      averagePhi_.push_back(unhex(phi));
+    }
   }
   stage_ = static_cast<Stage>(stage);
 }

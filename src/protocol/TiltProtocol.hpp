@@ -50,7 +50,8 @@ public:
   virtual void advance(Simulation& sim, std::int64_t steps, const std::string& stage) = 0;
   virtual void sample(const Simulation& sim, double thetaDeg, AngleState state) = 0;
   virtual void angleDone(const AngleResult& r) = 0;
-  // Called at block boundaries; the host decides whether the interval calls for a checkpoint.
+  // Called at block boundaries and after each sample of an average (after sample()); the host
+  // decides whether the interval calls for a checkpoint.
   virtual void maybeCheckpoint(const Simulation& sim, const std::string& protocolState) = 0;
   // Called right after angleDone with the state the angle ended in and the angle's index (the
   // listed angles first, then the steps below them); a host may keep that state, e.g. as the
@@ -103,6 +104,7 @@ private:
   double theta_ = 0;
   double waited_ = 0; // tau in the current stage
   StationarityTest series_;
+  std::vector<double> averageKe_, averagePhi_; // the samples of the average under way
   std::vector<AngleResult> results_;
   std::size_t stopAfter_ = static_cast<std::size_t>(-1);
 };
