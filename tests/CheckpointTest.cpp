@@ -2,7 +2,9 @@
 // with a message naming the file.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
+#include <iterator>
 
 #include <unistd.h>
 #include <fstream>
@@ -44,6 +46,7 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   c.configToml = "n = 300\n";
   c.protocolState = "stage=2";
   c.thermoBytes = 1234;
+  c.analysisState = std::string("accumulated\0sums", 16);
   c.state = reference.exportState();
   const fs::path file = scratch("ok.chk");
   writeCheckpoint(file.string(), c);
@@ -53,10 +56,52 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   EXPECT_EQ(back.configToml, c.configToml);
   EXPECT_EQ(back.protocolState, "stage=2");
   EXPECT_EQ(back.thermoBytes, 1234u);
+  EXPECT_EQ(back.analysisState, c.analysisState);
   Simulation resumed(test::densePile().params(), back.state);
   resumed.run(1500);
   EXPECT_GT(resumed.rebuildCount(), back.state.rebuilds) << "the continuation must cross rebuilds";
   expectIdentical(reference, resumed);
+}
+
+// Checkpoints written before the analysis state existed (format version 1: the same payload
+// without its last record) still load, with no analysis state. The version-1 file is made here
+// from a version-2 one by hand: drop the empty last record, set the version byte, recompute
+// the FNV-1a checksum.
+TEST(Checkpoint, AVersionOneFileStillLoads) {
+  Checkpoint c;
+  c.configToml = "n = 300\n";
+  c.protocolState = "stage 1";
+  c.state = test::densePile().exportState();
+  const fs::path v2 = scratch("v2.chk");
+  writeCheckpoint(v2.string(), c);
+  std::ifstream in(v2, std::ios::binary);
+  std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(file.substr(0, 8), "CHUTECK2");
+  std::uint64_t n = 0;
+  std::memcpy(&n, file.data() + 8, 8);
+  ASSERT_EQ(file.size(), 24 + n);
+  std::string payload = file.substr(16, n);
+  ASSERT_EQ(payload.substr(n - 8), std::string(8, '\0')) << "the last record: an empty text";
+  payload.resize(n - 8);
+  std::uint64_t hash = 1469598103934665603ULL;
+  for (unsigned char ch : payload)
+    hash = (hash ^ ch) * 1099511628211ULL;
+  const std::uint64_t m = payload.size();
+  std::string v1 = "CHUTECK1";
+  v1.append(reinterpret_cast<const char*>(&m), 8);
+  v1 += payload;
+  v1.append(reinterpret_cast<const char*>(&hash), 8);
+  const fs::path old = scratch("v1.chk");
+  std::ofstream(old, std::ios::binary) << v1;
+
+  const Checkpoint back = readCheckpoint(old.string());
+  EXPECT_EQ(back.protocolState, "stage 1");
+  EXPECT_TRUE(back.analysisState.empty());
+  Simulation a(test::densePile().params(), back.state);
+  Simulation b(test::densePile().params(), c.state);
+  a.run(200);
+  b.run(200);
+  expectIdentical(a, b);
 }
 
 TEST(Checkpoint, DamagedFilesAreRefusedNamingTheFile) {
