@@ -27,18 +27,10 @@ void setCounters(benchmark::State& state, const Simulation& sim, std::int64_t st
 }
 
 // Bytes held per particle by the store, the list, the history and the pair forces.
+// Everything the step loop holds on the heap (capacities: store, cells, list with its build
+// scratch, history, pair forces, history carry, rebuild origins), per sphere.
 double bytesPerParticle(const Simulation& sim) {
-  const auto& p = sim.particles();
-  const double store = static_cast<double>(p.size()) * (16 * sizeof(double) + sizeof(std::int32_t) + 1 +
-                                                        3 * sizeof(double) /* rebuild origin */);
-  const auto& l = sim.pairs();
-  const double list =
-      static_cast<double>(l.i.size() * 2 + l.blockPairBegin.size() + l.crossBegin.size() + l.crossPairs.size()) * sizeof(std::uint32_t);
-  const double history = static_cast<double>(sim.history().sx.size()) * 5 * sizeof(double);
-  // Pair forces and torques, plus the compaction scratch (active and candidate pair indices).
-  const double forces = static_cast<double>(sim.pairForces().fx.size()) *
-                        (6 * sizeof(double) + 2 * sizeof(std::uint32_t));
-  return (store + list + history + forces) / static_cast<double>(p.size());
+  return static_cast<double>(sim.bytes()) / static_cast<double>(sim.particles().size());
 }
 
 // What the kernel benchmarks start from: the flowing state tiled tiles x tiles times, the law
@@ -150,7 +142,7 @@ void BM_ContactForces(benchmark::State& state) {
 }
 
 void BM_NeighbourBuild(benchmark::State& state) {
-  KernelInputs in;
+  KernelInputs in(static_cast<int>(state.range(0)));
   const double cutoff = 1.0 + in.sim.params().skin;
   MortonCellList cells;
   cells.sortAndBin(in.store, in.box(), cutoff);
@@ -200,7 +192,7 @@ BENCHMARK(BM_ContactForcesPrecision)
     ->DenseRange(0, 1)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
-BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_NeighbourBuild)->ArgName("tiles")->Arg(1)->Arg(8)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_MortonReorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -26,6 +26,10 @@ struct PairForceArrays {
   AlignedVector<std::uint32_t> flatCandidates;
   std::vector<std::uint32_t> flatOffsets;
   void resize(std::size_t pairs);
+  std::size_t bytes() const {
+    return heapBytes(fx, fy, fz, tx, ty, tz, active, flag, position, blockTouching, flatCandidates,
+                     flatOffsets);
+  }
 };
 
 // The contact forces of a step: evaluates the law for every pair, advances its history, stores

@@ -16,6 +16,7 @@ struct ContactHistory {
   AlignedVector<double> plastic;    // 1 while the contact sits on the Coulomb limit, else 0
 
   void resize(std::size_t pairs);
+  std::size_t bytes() const { return heapBytes(sx, sy, sz, touching, plastic); }
   // Entry k becomes old entry from[k] (after the list was reordered the same way).
   void reorder(const std::vector<std::uint32_t>& from);
 };
@@ -28,6 +29,7 @@ public:
   // Fills history for a new list: carried entries where a pair persists, zero elsewhere.
   void apply(const VerletList& list, const ParticleStore& store, ContactHistory& history) const;
   std::size_t size() const { return key_.size(); }
+  std::size_t bytes() const { return heapBytes(key_, sx_, sy_, sz_, plastic_); }
 
 private:
   std::vector<std::uint64_t> key_;

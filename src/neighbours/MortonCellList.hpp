@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "particles/HeapBytes.hpp"
 #include "particles/ParticleStore.hpp"
 #include "particles/PeriodicBox.hpp"
 
@@ -35,6 +36,7 @@ public:
   void cellOf(double x, double y, double z, int& cx, int& cy, int& cz) const;
   // The permutation of the last sort: new slot k held old slot order()[k].
   const std::vector<std::uint32_t>& order() const { return order_; }
+  std::size_t bytes() const { return heapBytes(first_, count_, order_, slots_); }
 
   static std::uint64_t mortonCode(std::uint32_t cx, std::uint32_t cy, std::uint32_t cz);
 

@@ -8,6 +8,8 @@
 
 #include <omp.h>
 
+#include "particles/HeapBytes.hpp"
+
 namespace chute {
 
 namespace {
@@ -17,11 +19,13 @@ namespace {
 struct Offset {
   int dx, dy, dz;
 };
-constexpr Offset kHalfStencil[13] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
-                                     {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+constexpr Offset kHalfStencil[13] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0}, {-1, -1, 1},
+                                     {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1}, {1, 0, 1},
                                      {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
 
-int wrapCell(int c, int n) { return c < 0 ? c + n : (c >= n ? c - n : c); }
+int wrapCell(int c, int n) {
+  return c < 0 ? c + n : (c >= n ? c - n : c);
+}
 } // namespace
 
 void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
@@ -94,44 +98,77 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
         }
   }
 
-  // Canonical (i, j) order by two counting sorts (on j, then stably on i): the result depends
-  // on the pair set alone, not on how the cells were shared between threads.
-  std::size_t total = 0;
-  for (std::size_t t = 0; t < found.size(); ++t)
-    total += found[t].size() / 2;
-  std::vector<std::uint32_t>& byJ = scratch_.byJ;
+  // Canonical (i, j) order: a counting sort on i that keeps each thread's pairs apart (the
+  // pairs of found[t] land after those of found[t-1] with the same i), then each i's few
+  // partners sorted by j. The result depends on the pair set alone, not on how the cells were
+  // shared between threads.
+  const std::size_t parts = found.size(), stride = n + 1;
+  // count: per part and first member, then where each part's pairs of that member go; the pairs
+  // of first member a are [begin[a], begin[a + 1]).
+  std::vector<std::uint32_t>& count = scratch_.count;
   std::vector<std::uint32_t>& begin = scratch_.begin;
-  byJ.resize(2 * total);
-  begin.resize(n + 1);
-  const auto prefixSum = [&] {
-    for (std::size_t s = 0; s < n; ++s)
-      begin[s + 1] += begin[s];
-  };
-  std::fill(begin.begin(), begin.end(), 0u);
-  for (std::size_t t = 0; t < found.size(); ++t)
-    for (std::size_t q = 0; q < found[t].size(); q += 2)
-      ++begin[found[t][q + 1] + 1];
-  prefixSum();
-  for (std::size_t t = 0; t < found.size(); ++t)
-    for (std::size_t q = 0; q < found[t].size(); q += 2) {
-      const std::uint32_t k = begin[found[t][q + 1]]++;
-      byJ[2 * k] = found[t][q];
-      byJ[2 * k + 1] = found[t][q + 1];
+  count.assign(parts * stride, 0u);
+  begin.assign(n + 1, 0u);
+  std::vector<std::size_t> rangeTotal;
+#pragma omp parallel
+  {
+#pragma omp for schedule(static)
+    for (std::size_t t = 0; t < parts; ++t)
+      for (std::size_t q = 0; q < found[t].size(); q += 2)
+        ++count[t * stride + found[t][q]];
+    // Each thread takes a range of first members: their totals, and offsets within the range.
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp single
+    rangeTotal.assign(nt + 1, 0);
+    const std::size_t lo = n * me / nt, hi = n * (me + 1) / nt;
+    std::size_t run = 0;
+    for (std::size_t a = lo; a < hi; ++a) {
+      begin[a] = static_cast<std::uint32_t>(run);
+      for (std::size_t t = 0; t < parts; ++t)
+        run += count[t * stride + a];
     }
-  std::fill(begin.begin(), begin.end(), 0u);
-  for (std::size_t q = 0; q < byJ.size(); q += 2)
-    ++begin[byJ[q] + 1];
-  prefixSum();
-  i.resize(total);
-  j.resize(total);
-  for (std::size_t q = 0; q < byJ.size(); q += 2) {
-    const std::uint32_t k = begin[byJ[q]]++;
-    i[k] = byJ[q];
-    j[k] = byJ[q + 1];
+    rangeTotal[me + 1] = run;
+#pragma omp barrier
+#pragma omp single
+    for (std::size_t r = 0; r < nt; ++r)
+      rangeTotal[r + 1] += rangeTotal[r];
+    const std::size_t base = rangeTotal[me];
+    for (std::size_t a = lo; a < hi; ++a) {
+      std::size_t at = base + begin[a];
+      begin[a] = static_cast<std::uint32_t>(at);
+      for (std::size_t t = 0; t < parts; ++t) {
+        const std::uint32_t c = count[t * stride + a];
+        count[t * stride + a] = static_cast<std::uint32_t>(at);
+        at += c;
+      }
+    }
+#pragma omp single
+    {
+      begin[n] = static_cast<std::uint32_t>(rangeTotal[nt]);
+      i.resize(rangeTotal[nt]);
+      j.resize(rangeTotal[nt]);
+    }
+#pragma omp for schedule(static)
+    for (std::size_t t = 0; t < parts; ++t)
+      for (std::size_t q = 0; q < found[t].size(); q += 2) {
+        const std::uint32_t k = count[t * stride + found[t][q]]++;
+        i[k] = found[t][q];
+        j[k] = found[t][q + 1];
+      }
+#pragma omp for schedule(static)
+    for (std::size_t a = 0; a < n; ++a)
+      std::sort(j.begin() + begin[a], j.begin() + begin[a + 1]);
   }
 
   blockSlots = blockSlotsFor(n);
   indexBlocks(n);
+}
+
+std::size_t VerletList::bytes() const {
+  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, scratch_.count, scratch_.begin,
+                   scratch_.fill) +
+         heapBytes(scratch_.found);
 }
 
 std::size_t VerletList::blockSlotsFor(std::size_t n) {

@@ -31,6 +31,7 @@ struct VerletList {
   std::vector<std::uint32_t> blockPairBegin, crossBegin, crossPairs;
 
   std::size_t size() const { return i.size(); }
+  std::size_t bytes() const; // heap memory held, build scratch included
   std::size_t blocks() const { return blockPairBegin.empty() ? 0 : blockPairBegin.size() - 1; }
 
   // Rebuilds from a freshly sorted cell list: every pair closer than cutoff (nearest image).
@@ -49,7 +50,7 @@ private:
   // Kept between builds, so that a rebuild allocates (and page-faults) nothing new.
   struct BuildScratch {
     std::vector<std::vector<std::uint32_t>> found; // per thread: (i, j) pairs, i < j
-    std::vector<std::uint32_t> byJ, begin, fill;
+    std::vector<std::uint32_t> count, begin, fill;
   } scratch_;
 };
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "particles/AlignedVector.hpp"
+#include "particles/HeapBytes.hpp"
 
 namespace chute {
 
@@ -32,6 +33,9 @@ struct ParticleStore {
   // Reorders every column so that new slot k holds what old slot order[k] held.
   void permute(const std::vector<std::uint32_t>& order);
   bool isMobile(std::size_t k) const { return invMass[k] > 0.0; }
+  std::size_t bytes() const {
+    return heapBytes(x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, invMass, id, type);
+  }
 };
 
 } // namespace chute

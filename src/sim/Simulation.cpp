@@ -7,6 +7,7 @@
 
 #include "integrate/VelocityVerlet.hpp"
 #include "model/Units.hpp"
+#include "particles/HeapBytes.hpp"
 
 namespace chute {
 
@@ -76,6 +77,11 @@ void Simulation::permute(const std::vector<std::uint32_t>& order) {
   for (auto& b : list_.j)
     b = newSlot[b];
   refresh();
+}
+
+std::size_t Simulation::bytes() const {
+  return store_.bytes() + cells_.bytes() + list_.bytes() + history_.bytes() +
+         pairForces_.bytes() + carry_.bytes() + heapBytes(x0_, y0_, z0_);
 }
 
 void Simulation::rebuild() {

@@ -45,6 +45,8 @@ public:
   const VerletList& pairs() const { return list_; }
   const ContactHistory& history() const { return history_; }
   const PairForceArrays& pairForces() const { return pairForces_; }
+  // Heap memory of the whole step loop: particles, cells, list, history, pair forces, scratch.
+  std::size_t bytes() const;
   std::int64_t stepCount() const { return step_; }
   double time() const { return static_cast<double>(step_) * params_.dt; }
   std::int64_t rebuildCount() const { return rebuilds_; }
