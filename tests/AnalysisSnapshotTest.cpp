@@ -13,6 +13,7 @@
 #include "ScratchFiles.hpp"
 #include "TestSystems.hpp"
 #include "analysis/Analysis.hpp"
+#include "analysis/AnalysisReport.hpp"
 #include "analysis/Snapshot.hpp"
 #include "io/ContactDumpWriter.hpp"
 #include "io/DumpWriter.hpp"
@@ -138,6 +139,46 @@ TEST(AnalysisSnapshot, AnalysingBetweenStepsLeavesTheTrajectoryBitForBitUnchange
   // The hash does see a difference of one step.
   analysed.step();
   EXPECT_NE(stateHash(plain), stateHash(analysed));
+}
+
+// A checkpoint inside an average carries the analysis so far: saving after some frames and
+// restoring into a fresh Analysis, then adding the rest, writes the same files, byte for byte,
+// as one Analysis that saw every frame. A state that is not one is refused.
+TEST(AnalysisSnapshot, ASavedAnalysisStateContinuesLikeAnUninterruptedOne) {
+  analysis_test::SerialThreads serial;
+  Simulation sim = test::densePile();
+  sim.setTheta(22.0);
+  std::vector<Snapshot> frames;
+  for (int k = 0; k < 12; ++k) {
+    sim.run(50);
+    frames.push_back(takeSnapshot(sim));
+  }
+  Analysis whole, first;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    whole.add(frames[k]);
+    if (k < 5)
+      first.add(frames[k]);
+  }
+  Analysis resumed;
+  resumed.restoreState(first.saveState(), "test state");
+  EXPECT_EQ(resumed.frames(), 5u);
+  for (std::size_t k = 5; k < frames.size(); ++k)
+    resumed.add(frames[k]);
+  const fs::path a = scratch("state_whole"), b = scratch("state_resumed");
+  fs::create_directories(a);
+  fs::create_directories(b);
+  const auto files = writeAnalysisReport(a.string(), whole.results(), {{"mode", "test"}});
+  writeAnalysisReport(b.string(), resumed.results(), {{"mode", "test"}});
+  ASSERT_GE(files.size(), 8u);
+  for (const auto& f : files)
+    EXPECT_TRUE(test::slurp(a / f) == test::slurp(b / f)) << f << " differs after save and restore";
+  EXPECT_GT(whole.results().contacts.contactsPerFrame.value, 100);
+
+  Analysis other;
+  EXPECT_THROW(other.restoreState("not a state", "x.chk"), std::runtime_error);
+  std::string cut = first.saveState();
+  cut.resize(cut.size() / 2);
+  EXPECT_THROW(other.restoreState(cut, "x.chk"), std::runtime_error);
 }
 
 TEST(AnalysisSnapshot, DumpFramesReadBackIntoTheSameSnapshot) {

@@ -65,6 +65,7 @@ public:
     a(frames_);
     a(data_);
   }
+  bool consistent() const { return data_.size() == frames_ * channels_; }
 
 private:
   std::size_t channels_;

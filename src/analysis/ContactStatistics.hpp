@@ -59,6 +59,7 @@ public:
   explicit ContactStatistics(const AnalysisParams& p);
   void add(const Snapshot& s, const PileGeometry& g);
   ContactStatisticsResult result() const;
+  bool consistent() const { return series_.consistent(); }
   template <class Archive> void visit(Archive& a) {
     a(fLinear_);
     a(zeta_);

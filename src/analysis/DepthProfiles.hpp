@@ -70,6 +70,7 @@ public:
   DepthProfiles(const AnalysisParams& p, double hMax);
   void add(const Snapshot& s, const PileGeometry& g);
   DepthProfilesResult result() const;
+  bool consistent() const { return series_.consistent(); }
   template <class Archive> void visit(Archive& a) {
     a(bins_);
     a(area_);

@@ -35,6 +35,7 @@ public:
   void add(const Snapshot& s, const Slab& centres, double partnerMargin = 0.0);
   PairCorrelationResult result() const;
   const LinearBins& bins() const { return bins_; }
+  bool consistent() const { return series_.consistent(); }
   template <class Archive> void visit(Archive& a) {
     a(blocks_);
     a(bins_);

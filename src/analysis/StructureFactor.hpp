@@ -48,6 +48,7 @@ public:
   explicit StructureFactor(const AnalysisParams& p);
   void add(const Snapshot& s, const Slab& slab);
   StructureFactorResult result() const;
+  bool consistent() const { return series_.consistent(); }
   template <class Archive> void visit(Archive& a) {
     a(bins_);
     series_.visit(a);

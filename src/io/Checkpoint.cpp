@@ -77,11 +77,12 @@ Checkpoint readCheckpoint(const std::string& path) {
     throw std::runtime_error(fmt::format("{}: not a chute checkpoint", path));
   const char version = file[7];
   if (version != '1' && version != '2')
-    throw std::runtime_error(fmt::format(
-        "{}: checkpoint format version {}, this chute reads versions 1 and 2", path, version));
+    throw std::runtime_error(
+        fmt::format("{}: checkpoint format version byte 0x{:02x}, this chute reads versions 1 and 2",
+                    path, static_cast<unsigned char>(version)));
   std::uint64_t n = 0, hash = 0;
   std::memcpy(&n, file.data() + 8, sizeof n);
-  if (file.size() != 8 + 8 + n + 8)
+  if (n != file.size() - 24) // file.size() >= 24, checked above
     throw std::runtime_error(fmt::format(
         "{}: truncated checkpoint: {} bytes, expected {}", path, file.size(), 8 + 8 + n + 8));
   const std::string payload = file.substr(16, n);

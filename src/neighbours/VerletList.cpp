@@ -98,75 +98,37 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
         }
   }
 
-  // Canonical (i, j) order: a counting sort on i that keeps each thread's pairs apart (the
-  // pairs of found[t] land after those of found[t-1] with the same i), then each i's few
-  // partners sorted by j. The result depends on the pair set alone, not on how the cells were
-  // shared between threads.
-  const std::size_t parts = found.size(), stride = n + 1;
-  // count: per part and first member, then where each part's pairs of that member go; the pairs
-  // of first member a are [begin[a], begin[a + 1]).
-  std::vector<std::uint32_t>& count = scratch_.count;
-  std::vector<std::uint32_t>& begin = scratch_.begin;
-  count.assign(parts * stride, 0u);
+  // Canonical (i, j) order: a counting sort on i (serial: two light passes over the pairs),
+  // then each i's few partners sorted by j (in parallel). The result is a function of the pair
+  // set alone, whatever the thread count.
+  std::vector<std::uint32_t>& begin =
+      scratch_.begin; // pairs of first member a: [begin[a], begin[a + 1])
+  std::vector<std::uint32_t>& cursor = scratch_.cursor;
   begin.assign(n + 1, 0u);
-  std::vector<std::size_t> rangeTotal;
-#pragma omp parallel
-  {
-#pragma omp for schedule(static)
-    for (std::size_t t = 0; t < parts; ++t)
-      for (std::size_t q = 0; q < found[t].size(); q += 2)
-        ++count[t * stride + found[t][q]];
-    // Each thread takes a range of first members: their totals, and offsets within the range.
-    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
-#pragma omp single
-    rangeTotal.assign(nt + 1, 0);
-    const std::size_t lo = n * me / nt, hi = n * (me + 1) / nt;
-    std::size_t run = 0;
-    for (std::size_t a = lo; a < hi; ++a) {
-      begin[a] = static_cast<std::uint32_t>(run);
-      for (std::size_t t = 0; t < parts; ++t)
-        run += count[t * stride + a];
+  for (const auto& part : found)
+    for (std::size_t q = 0; q < part.size(); q += 2)
+      ++begin[part[q] + 1];
+  for (std::size_t a = 0; a < n; ++a)
+    begin[a + 1] += begin[a];
+  cursor.assign(begin.begin(), begin.end() - 1);
+  i.resize(begin[n]);
+  j.resize(begin[n]);
+  for (const auto& part : found)
+    for (std::size_t q = 0; q < part.size(); q += 2) {
+      const std::uint32_t k = cursor[part[q]]++;
+      i[k] = part[q];
+      j[k] = part[q + 1];
     }
-    rangeTotal[me + 1] = run;
-#pragma omp barrier
-#pragma omp single
-    for (std::size_t r = 0; r < nt; ++r)
-      rangeTotal[r + 1] += rangeTotal[r];
-    const std::size_t base = rangeTotal[me];
-    for (std::size_t a = lo; a < hi; ++a) {
-      std::size_t at = base + begin[a];
-      begin[a] = static_cast<std::uint32_t>(at);
-      for (std::size_t t = 0; t < parts; ++t) {
-        const std::uint32_t c = count[t * stride + a];
-        count[t * stride + a] = static_cast<std::uint32_t>(at);
-        at += c;
-      }
-    }
-#pragma omp single
-    {
-      begin[n] = static_cast<std::uint32_t>(rangeTotal[nt]);
-      i.resize(rangeTotal[nt]);
-      j.resize(rangeTotal[nt]);
-    }
-#pragma omp for schedule(static)
-    for (std::size_t t = 0; t < parts; ++t)
-      for (std::size_t q = 0; q < found[t].size(); q += 2) {
-        const std::uint32_t k = count[t * stride + found[t][q]]++;
-        i[k] = found[t][q];
-        j[k] = found[t][q + 1];
-      }
-#pragma omp for schedule(static)
-    for (std::size_t a = 0; a < n; ++a)
-      std::sort(j.begin() + begin[a], j.begin() + begin[a + 1]);
-  }
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a)
+    std::sort(j.begin() + begin[a], j.begin() + begin[a + 1]);
 
   blockSlots = blockSlotsFor(n);
   indexBlocks(n);
 }
 
 std::size_t VerletList::bytes() const {
-  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, scratch_.count, scratch_.begin,
+  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, scratch_.begin, scratch_.cursor,
                    scratch_.fill) +
          heapBytes(scratch_.found);
 }

@@ -47,10 +47,11 @@ struct VerletList {
 private:
   // Indexes the blocks and cross pairs of pairs already in canonical order.
   void indexBlocks(std::size_t n);
-  // Kept between builds, so that a rebuild allocates (and page-faults) nothing new.
+  // Kept between builds, so that a rebuild allocates (and page-faults) nothing new but the
+  // few dozen candidates of a cell.
   struct BuildScratch {
     std::vector<std::vector<std::uint32_t>> found; // per thread: (i, j) pairs, i < j
-    std::vector<std::uint32_t> count, begin, fill;
+    std::vector<std::uint32_t> begin, cursor, fill;
   } scratch_;
 };
 
