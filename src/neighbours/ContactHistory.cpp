@@ -2,17 +2,8 @@
 #include "neighbours/ContactHistory.hpp"
 
 #include <algorithm>
-#include <numeric>
 
 namespace chute {
-
-namespace {
-std::uint64_t pairKey(std::int32_t a, std::int32_t b) {
-  const auto lo = static_cast<std::uint32_t>(std::min(a, b));
-  const auto hi = static_cast<std::uint32_t>(std::max(a, b));
-  return static_cast<std::uint64_t>(lo) << 32 | hi;
-}
-} // namespace
 
 void ContactHistory::resize(std::size_t pairs) {
   for (auto* c : {&sx, &sy, &sz, &touching, &plastic})
@@ -28,54 +19,50 @@ void ContactHistory::reorder(const std::vector<std::uint32_t>& from) {
   }
 }
 
-void HistoryCarry::collect(const VerletList& list, const ContactHistory& history,
-                           const ParticleStore& store) {
-  std::vector<std::size_t> live;
+void HistoryCarry::collect(const VerletList& list, const ContactHistory& history) {
+  for (auto* v : {&a_, &b_})
+    v->clear();
+  for (auto* v : {&sx_, &sy_, &sz_, &plastic_})
+    v->clear();
   for (std::size_t k = 0; k < list.size(); ++k)
-    if (history.touching[k] > 0.0)
-      live.push_back(k);
-  std::vector<std::uint64_t> keys(live.size());
-  for (std::size_t m = 0; m < live.size(); ++m)
-    keys[m] = pairKey(store.id[list.i[live[m]]], store.id[list.j[live[m]]]);
-  std::vector<std::size_t> order(live.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return keys[a] < keys[b]; });
-
-  key_.resize(live.size());
-  sx_.resize(live.size());
-  sy_.resize(live.size());
-  sz_.resize(live.size());
-  plastic_.resize(live.size());
-  for (std::size_t m = 0; m < order.size(); ++m) {
-    const std::size_t k = live[order[m]];
-    // The shear is antisymmetric under i <-> j: store it as seen from the smaller id.
-    const double sign = store.id[list.i[k]] < store.id[list.j[k]] ? 1.0 : -1.0;
-    key_[m] = keys[order[m]];
-    sx_[m] = sign * history.sx[k];
-    sy_[m] = sign * history.sy[k];
-    sz_[m] = sign * history.sz[k];
-    plastic_[m] = history.plastic[k];
-  }
+    if (history.touching[k] > 0.0) {
+      a_.push_back(list.i[k]);
+      b_.push_back(list.j[k]);
+      sx_.push_back(history.sx[k]);
+      sy_.push_back(history.sy[k]);
+      sz_.push_back(history.sz[k]);
+      plastic_.push_back(history.plastic[k]);
+    }
 }
 
-void HistoryCarry::apply(const VerletList& list, const ParticleStore& store,
-                         ContactHistory& history) const {
+void HistoryCarry::apply(const VerletList& list, const std::vector<std::uint32_t>* order,
+                         ContactHistory& history) {
   history.resize(list.size());
-  const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(list.size());
+  if (order) {
+    newSlot_.resize(order->size());
+    for (std::size_t k = 0; k < order->size(); ++k)
+      newSlot_[(*order)[k]] = static_cast<std::uint32_t>(k);
+  }
+  const std::uint32_t* to = order ? newSlot_.data() : nullptr;
+  const std::ptrdiff_t carried = static_cast<std::ptrdiff_t>(a_.size());
+  // Each contact lands on its own pair of the new list, so the writes never collide. A touching
+  // pair is closer than the cutoff, so it is always in the new list; were it not, it would
+  // start afresh.
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t k = 0; k < pairs; ++k) {
-    const std::int32_t a = store.id[list.i[k]], b = store.id[list.j[k]];
-    const std::uint64_t key = pairKey(a, b);
-    const auto it = std::lower_bound(key_.begin(), key_.end(), key);
-    if (it == key_.end() || *it != key)
-      continue;
-    const std::size_t m = static_cast<std::size_t>(it - key_.begin());
-    const double sign = a < b ? 1.0 : -1.0;
-    history.sx[k] = sign * sx_[m];
-    history.sy[k] = sign * sy_[m];
-    history.sz[k] = sign * sz_[m];
-    history.touching[k] = 1.0;
-    history.plastic[k] = plastic_[m];
+  for (std::ptrdiff_t m = 0; m < carried; ++m) {
+    const std::uint32_t a = to ? to[a_[m]] : a_[m], b = to ? to[b_[m]] : b_[m];
+    const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+    for (std::uint32_t k = list.firstBegin[lo]; k < list.firstBegin[lo + 1]; ++k)
+      if (list.j[k] == hi) {
+        // The shear was oriented for the force on a; the new pair's force is on its first.
+        const double sign = a == lo ? 1.0 : -1.0;
+        history.sx[k] = sign * sx_[m];
+        history.sy[k] = sign * sy_[m];
+        history.sz[k] = sign * sz_[m];
+        history.touching[k] = 1.0;
+        history.plastic[k] = plastic_[m];
+        break;
+      }
   }
 }
 

@@ -1,5 +1,5 @@
 // Per-contact state (elastic tangential displacement, touching and plastic flags), stored in
-// arrays parallel to the Verlet list and carried across rebuilds by persistent particle ids.
+// arrays parallel to the Verlet list and carried across rebuilds and reorders.
 #pragma once
 
 #include <cstdint>
@@ -21,18 +21,22 @@ struct ContactHistory {
   void reorder(const std::vector<std::uint32_t>& from);
 };
 
-// The touching contacts of a list, keyed by (smaller id, larger id) with the shear oriented
-// from the smaller id to the larger one, so the key survives any reordering of the slots.
+// The touching contacts of a list, carried to the next list: recorded by the slots of their
+// spheres (the shear oriented as for the force on the first), then found in the new list by the
+// slots those spheres have after the rebuild's reorder, among the few partners of the smaller.
 class HistoryCarry {
 public:
-  void collect(const VerletList& list, const ContactHistory& history, const ParticleStore& store);
-  // Fills history for a new list: carried entries where a pair persists, zero elsewhere.
-  void apply(const VerletList& list, const ParticleStore& store, ContactHistory& history) const;
-  std::size_t size() const { return key_.size(); }
-  std::size_t bytes() const { return heapBytes(key_, sx_, sy_, sz_, plastic_); }
+  void collect(const VerletList& list, const ContactHistory& history);
+  // Fills history for a new list: carried entries where a contact persists, zero elsewhere.
+  // `order` is the reorder of the rebuild (new slot k held old slot order[k]), or null when the
+  // slots did not move.
+  void apply(const VerletList& list, const std::vector<std::uint32_t>* order,
+             ContactHistory& history);
+  std::size_t size() const { return a_.size(); }
+  std::size_t bytes() const { return heapBytes(a_, b_, newSlot_, sx_, sy_, sz_, plastic_); }
 
 private:
-  std::vector<std::uint64_t> key_;
+  std::vector<std::uint32_t> a_, b_, newSlot_;
   std::vector<double> sx_, sy_, sz_, plastic_;
 };
 

@@ -128,8 +128,8 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
 }
 
 std::size_t VerletList::bytes() const {
-  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, scratch_.begin, scratch_.cursor,
-                   scratch_.fill) +
+  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, firstBegin, scratch_.begin,
+                   scratch_.cursor, scratch_.fill) +
          heapBytes(scratch_.found);
 }
 
@@ -166,6 +166,11 @@ void VerletList::indexBlocks(std::size_t n) {
   const std::size_t pairs = i.size();
   const std::size_t block = blockSlots;
   const int shift = std::countr_zero(block); // blocks are a power of two: slot >> shift
+  firstBegin.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pairs; ++k)
+    ++firstBegin[i[k] + 1];
+  for (std::size_t a = 0; a < n; ++a)
+    firstBegin[a + 1] += firstBegin[a];
 
   // Blocks: the pairs whose first member lies in one run of block slots, contiguous in
   // canonical order. Slots are Morton-ordered, so a block is a compact blob of the pile.

@@ -29,6 +29,8 @@ struct VerletList {
   static std::size_t blockSlotsFor(std::size_t n);
   std::size_t blockSlots = 512;
   std::vector<std::uint32_t> blockPairBegin, crossBegin, crossPairs;
+  // The pairs whose first member is slot a: [firstBegin[a], firstBegin[a + 1]).
+  std::vector<std::uint32_t> firstBegin;
 
   std::size_t size() const { return i.size(); }
   std::size_t bytes() const; // heap memory held, build scratch included

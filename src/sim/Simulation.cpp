@@ -85,14 +85,15 @@ std::size_t Simulation::bytes() const {
 }
 
 void Simulation::rebuild() {
-  carry_.collect(list_, history_, store_);
+  carry_.collect(list_, history_);
   // The rebuild count comes back with a checkpoint, so a resumed run reorders on the same steps.
-  if (rebuilds_ % std::max(1, params_.reorderEvery) == 0)
+  const bool reorder = rebuilds_ % std::max(1, params_.reorderEvery) == 0;
+  if (reorder)
     cells_.sortAndBin(store_, params_.box, kDiameter + params_.skin);
   else
     cells_.bin(store_, params_.box, kDiameter + params_.skin);
   list_.build(store_, params_.box, cells_, kDiameter + params_.skin);
-  carry_.apply(list_, store_, history_);
+  carry_.apply(list_, reorder ? &cells_.order() : nullptr, history_);
   x0_ = store_.x;
   y0_ = store_.y;
   z0_ = store_.z;
