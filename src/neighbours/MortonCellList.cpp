@@ -89,29 +89,31 @@ void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double mi
 void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
   setGeometry(store, box, minCell);
   const std::size_t n = store.size();
-  std::vector<std::uint64_t> code(n);
+  // Sorted by (Morton code of the cell, id): ties broken by the persistent id, so the order
+  // never depends on the previous slot order. The id (order-preserving as unsigned) and the
+  // slot ride in the second word, so the sort moves plain pairs.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> key(n);
+  std::vector<std::uint32_t> cellOfSlot(n);
   for (std::size_t k = 0; k < n; ++k) {
     int cx, cy, cz;
     cellOf(store.x[k], store.y[k], store.z[k], cx, cy, cz);
-    code[k] = mortonCode(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy),
-                         static_cast<std::uint32_t>(cz));
+    cellOfSlot[k] = static_cast<std::uint32_t>(linear(cx, cy, cz));
+    const std::uint64_t id = static_cast<std::uint32_t>(store.id[k]) ^ 0x80000000u;
+    key[k] = {mortonCode(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy),
+                         static_cast<std::uint32_t>(cz)),
+              id << 32 | k};
   }
+  std::sort(key.begin(), key.end());
   order_.resize(n);
   for (std::size_t k = 0; k < n; ++k)
-    order_[k] = static_cast<std::uint32_t>(k);
-  // Ties broken by the persistent id, so the order never depends on the previous slot order.
-  std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return code[a] != code[b] ? code[a] < code[b] : store.id[a] < store.id[b];
-  });
+    order_[k] = static_cast<std::uint32_t>(key[k].second & 0xffffffffu);
   store.permute(order_);
 
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_ * nz_;
   first_.assign(cells, 0);
   count_.assign(cells, 0);
   for (std::size_t k = n; k-- > 0;) {
-    int cx, cy, cz;
-    cellOf(store.x[k], store.y[k], store.z[k], cx, cy, cz);
-    const std::size_t c = linear(cx, cy, cz);
+    const std::size_t c = cellOfSlot[order_[k]];
     first_[c] = static_cast<std::uint32_t>(k);
     ++count_[c];
   }
