@@ -39,6 +39,13 @@ int run(const std::string& args) {
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+
+// Starts chute with args writing into out, in the background; its process id goes to pidFile.
+int startInBackground(const std::string& args, const fs::path& out, const fs::path& pidFile) {
+  return std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args + " --out " +
+                      out.string() + " > /dev/null 2>&1 & echo $! > " + pidFile.string())
+                         .c_str());
+}
 } // namespace
 
 TEST(Resume, AKilledRunResumesIntoTheSameStateBitForBit) {
@@ -94,11 +101,7 @@ TEST(Resume, QuickSweepRunsEveryStageAndResumesAfterAKill) {
 
   const fs::path cut = scratch("sweepcut");
   const fs::path pidFile = scratch("sweeppid");
-  ASSERT_EQ(std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + quick +
-                         " --out " + cut.string() + " > /dev/null 2>&1 & echo $! > " +
-                         pidFile.string())
-                            .c_str()),
-            0);
+  ASSERT_EQ(startInBackground(quick, cut, pidFile), 0);
   for (int k = 0; k < 1200 && !fs::exists(cut / "checkpoint.chk"); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
@@ -134,11 +137,7 @@ TEST(Resume, ASweepKilledInTheMiddleOfAnAverageContinuesItBitForBit) {
 
   const fs::path cut = scratch("avgcut");
   const fs::path pidFile = scratch("avgpid");
-  ASSERT_EQ(std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + sweep +
-                         " --out " + cut.string() + " > /dev/null 2>&1 & echo $! > " +
-                         pidFile.string())
-                            .c_str()),
-            0);
+  ASSERT_EQ(startInBackground(sweep, cut, pidFile), 0);
   long samples = 0;
   for (int k = 0; k < 6000 && samples <= 0; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

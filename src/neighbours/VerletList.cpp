@@ -101,8 +101,7 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
   // Canonical (i, j) order: a counting sort on i (serial: two light passes over the pairs),
   // then each i's few partners sorted by j (in parallel). The result is a function of the pair
   // set alone, whatever the thread count.
-  std::vector<std::uint32_t>& begin =
-      scratch_.begin; // pairs of first member a: [begin[a], begin[a + 1])
+  std::vector<std::uint32_t>& begin = firstBegin; // kept: the history carry looks pairs up by it
   std::vector<std::uint32_t>& cursor = scratch_.cursor;
   begin.assign(n + 1, 0u);
   for (const auto& part : found)
@@ -128,8 +127,8 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
 }
 
 std::size_t VerletList::bytes() const {
-  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, firstBegin, scratch_.begin,
-                   scratch_.cursor, scratch_.fill) +
+  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, firstBegin, scratch_.cursor,
+                   scratch_.fill) +
          heapBytes(scratch_.found);
 }
 
@@ -158,6 +157,11 @@ std::vector<std::uint32_t> VerletList::arrangeInBlocks(std::size_t n) {
     i.swap(ni);
     j.swap(nj);
   }
+  firstBegin.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pairs; ++k)
+    ++firstBegin[i[k] + 1];
+  for (std::size_t a = 0; a < n; ++a)
+    firstBegin[a + 1] += firstBegin[a];
   indexBlocks(n);
   return from;
 }
@@ -166,11 +170,6 @@ void VerletList::indexBlocks(std::size_t n) {
   const std::size_t pairs = i.size();
   const std::size_t block = blockSlots;
   const int shift = std::countr_zero(block); // blocks are a power of two: slot >> shift
-  firstBegin.assign(n + 1, 0);
-  for (std::size_t k = 0; k < pairs; ++k)
-    ++firstBegin[i[k] + 1];
-  for (std::size_t a = 0; a < n; ++a)
-    firstBegin[a + 1] += firstBegin[a];
 
   // Blocks: the pairs whose first member lies in one run of block slots, contiguous in
   // canonical order. Slots are Morton-ordered, so a block is a compact blob of the pile.

@@ -47,13 +47,13 @@ struct VerletList {
   std::vector<std::uint32_t> arrangeInBlocks(std::size_t n);
 
 private:
-  // Indexes the blocks and cross pairs of pairs already in canonical order.
+  // Indexes the blocks and cross pairs of pairs already in canonical order (firstBegin set).
   void indexBlocks(std::size_t n);
   // Kept between builds, so that a rebuild allocates (and page-faults) nothing new but the
   // few dozen candidates of a cell.
   struct BuildScratch {
     std::vector<std::vector<std::uint32_t>> found; // per thread: (i, j) pairs, i < j
-    std::vector<std::uint32_t> begin, cursor, fill;
+    std::vector<std::uint32_t> cursor, fill;
   } scratch_;
 };
 
