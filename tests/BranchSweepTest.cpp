@@ -245,7 +245,7 @@ TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
 
 TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
   const fs::path whole = scratch("whole");
-  const std::string longer = " --set average_time=8";
+  const std::string longer = " --set average_time=8 --set steady_ke_drift=100 --set steady_phi_drift=1";
   ASSERT_EQ(runChute(kTiny + kNoStiff + longer + " --branches --prepare --out " + whole.string())
                 .exitCode,
             0);

@@ -131,7 +131,7 @@ TEST(Resume, ASweepKilledInTheMiddleOfAnAverageContinuesItBitForBit) {
   const std::string sweep = "sweep --quick --quiet --no-plots --set n=500 --set lx=6 --set ly=6 "
                             "--set sweep_angles=24 --set sweep_min_angle=24 "
                             "--set checkpoint_every=0.5 --set average_time=6 "
-                            "--set stiff_point=false";
+                            "--set steady_ke_drift=100 --set steady_phi_drift=1 --set stiff_point=false";
   const fs::path whole = scratch("avg");
   ASSERT_EQ(run(sweep + " --out " + whole.string()), 0);
 

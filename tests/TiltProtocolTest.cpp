@@ -10,25 +10,89 @@
 
 using namespace chute;
 
+TEST(Stationarity, TheTrendFitAndItsErrorMatchTheClosedForm) {
+  // Through (0, 0), (1, 1 + a), (2, 2) the least-squares slope is 1 and the residuals are
+  // -a/3, 2a/3, -a/3: s^2 = 2a^2/3 over one degree of freedom, over sum (x - 1)^2 = 2.
+  const double a = 0.3;
+  const Trend t = fitTrend({0.0, 1.0 + a, 2.0});
+  EXPECT_NEAR(t.slope, 1.0, 1e-14);
+  EXPECT_NEAR(t.slopeError, a / std::sqrt(3.0), 1e-14);
+  const Trend line = fitTrend({5.0, 4.5, 4.0, 3.5});
+  EXPECT_NEAR(line.slope, -0.5, 1e-14);
+  EXPECT_NEAR(line.slopeError, 0.0, 1e-14);
+  EXPECT_EQ(fitTrend({1.0, 2.0}).slopeError, 0.0) << "two points leave no scatter to estimate";
+}
+
 TEST(Stationarity, FlatNoisySeriesIsSteadyAndARampIsNot) {
   Random rng(5);
-  StationarityTest flat, ramp;
-  for (int k = 0; k < 8; ++k) {
-    flat.add(1.0 + 0.01 * rng.uniform(-1, 1), 0.58 + 0.0005 * rng.uniform(-1, 1));
-    ramp.add(1.0 + 0.05 * k, 0.58);
+  StationarityTest flat, ramp; // the defaults: 10 blocks, the drift projected over 20
+  for (int k = 0; k < 14; ++k) {
+    flat.add(1.0 + 0.01 * rng.uniform(-1, 1), 0.58 + 0.0002 * rng.uniform(-1, 1));
+    ramp.add(1.0 + 0.002 * k, 0.58);
   }
   EXPECT_TRUE(flat.verdict().steady);
-  EXPECT_FALSE(ramp.verdict().steady);
-  // The ramp rises 0.05 a block: over the 4 block steps of the last 5 blocks (mean 1.25) that is
-  // 0.2 / 1.25 of the mean.
-  EXPECT_NEAR(ramp.verdict().keTrend, 0.2 / 1.25, 1e-12);
+  // The ramp rises 0.002 a block, an exact line: over the 20 blocks of the average that is 0.04
+  // against the mean 1.017 of blocks 4..13, under the allowance of 0.05 and so steady; a ramp of
+  // 0.003 a block (0.06 / 1.0255) is not.
+  EXPECT_NEAR(ramp.verdict().keTrend, 0.04 / 1.017, 1e-12);
+  EXPECT_TRUE(ramp.verdict().steady);
+  StationarityTest steeper;
+  for (int k = 0; k < 14; ++k)
+    steeper.add(1.0 + 0.003 * k, 0.58);
+  EXPECT_NEAR(steeper.verdict().keTrend, 0.06 / 1.0255, 1e-12);
+  EXPECT_FALSE(steeper.verdict().steady);
   StationarityTest compacting;
-  for (int k = 0; k < 8; ++k)
-    compacting.add(1.0, 0.55 + 0.002 * k);
-  EXPECT_FALSE(compacting.verdict().steady) << "phi still rising by 0.008 over the fit";
+  for (int k = 0; k < 14; ++k)
+    compacting.add(1.0, 0.55 + 0.0002 * k);
+  EXPECT_NEAR(compacting.verdict().phiTrend, 0.004, 1e-12);
+  EXPECT_FALSE(compacting.verdict().steady) << "phi still rising by 0.004 over the average";
   StationarityTest few;
-  few.add(1.0, 0.5);
+  for (int k = 0; k < 9; ++k)
+    few.add(1.0, 0.5);
   EXPECT_FALSE(few.verdict().steady) << "too few blocks to judge";
+}
+
+TEST(Stationarity, ASmallTrendInNoiseTooLargeToBoundItIsNotSteady) {
+  // A drift of 0.001 a block (0.02 over the 20 blocks of the average, within the allowance) with
+  // block noise +-e in a pattern symmetric about the window's centre, so that it leaves the slope
+  // alone: the residuals are that pattern less its mean 0.2 e, s^2 = 9.6 e^2 / 8, and the slope's
+  // standard error sqrt(s^2 / 82.5) is too large to show that the drift is below 0.05. The trend
+  // alone (the old test) would have passed it.
+  const double e = 0.05;
+  const double pattern[10] = {1, -1, 1, -1, 1, 1, -1, 1, -1, 1};
+  StationarityTest noisy;
+  for (int k = 0; k < 10; ++k)
+    noisy.add(1.0 + 0.001 * k + e * pattern[k], 0.58);
+  const double mean = 1.0 + 0.0045 + 0.2 * e;
+  const double error = std::sqrt(9.6 * e * e / 8.0 / 82.5);
+  const StationarityVerdict v = noisy.verdict();
+  EXPECT_NEAR(v.keTrend, 0.02 / mean, 1e-12);
+  EXPECT_NEAR(v.keBound, (0.001 + 2.0 * error) * 20.0 / mean, 1e-12);
+  EXPECT_FALSE(v.steady);
+  StationarityTest quiet; // the same trend with a tenth of the noise is shown to be small
+  for (int k = 0; k < 10; ++k)
+    quiet.add(1.0 + 0.001 * k + 0.1 * e * pattern[k], 0.58);
+  EXPECT_TRUE(quiet.verdict().steady);
+}
+
+TEST(Stationarity, ASlowRelaxationIsNotSteadyUntilItHasMostlyDecayed) {
+  // KE relaxing as 230 + x(t), x = 60 exp(-t / 360 tau), in 10 tau blocks: a transient as slow as
+  // the 25 degree one of the full default run. The trend projects a drift of (200/360) x over the
+  // 200 tau average, below 5% of 230 + x only once x < 22.75, i.e. t > 349 tau at the fit's
+  // centre. The old test (5 blocks, 5% over their 40 tau) passed it at once: (40/360) x / KE is
+  // 2% at t = 50 tau.
+  auto ke = [](double t) { return 230.0 + 60.0 * std::exp(-t / 360.0); };
+  auto verdictAt = [&](int lastBlock) { // the fit's 10 blocks centre on 10 (lastBlock - 4) tau
+    StationarityTest s;
+    for (int b = 0; b <= lastBlock; ++b)
+      s.add(ke(10.0 * b + 5.0), 0.55);
+    return s.verdict();
+  };
+  EXPECT_FALSE(verdictAt(9).steady);  // centre 50 tau: x = 52.0, drift 28.9 / 282 = 10.2%
+  EXPECT_FALSE(verdictAt(24).steady); // centre 200 tau: x = 34.4, 19.1 / 264 = 7.2%
+  EXPECT_NEAR(verdictAt(24).keTrend, -(200.0 / 360.0) * 60 * std::exp(-200.0 / 360) / ke(200),
+              2e-3);
+  EXPECT_TRUE(verdictAt(64).steady); // centre 600 tau: x = 11.3, 6.3 / 241 = 2.6%
 }
 
 namespace {

@@ -69,9 +69,12 @@ RunConfig RunConfig::from(Settings& s) {
   pr.stationarity.blocks = static_cast<std::size_t>(s.integer("steady_blocks"));
   pr.stationarity.keDrift = s.real("steady_ke_drift");
   pr.stationarity.phiDrift = s.real("steady_phi_drift");
+  pr.stationarity.sigmas = s.real("steady_sigmas");
   pr.maxWait = s.real("steady_max_wait");
   pr.average = s.real("average_time");
   pr.sampleEvery = s.real("sample_every");
+  // The drift that matters is the one the average would see.
+  pr.stationarity.horizonBlocks = pr.average / pr.block;
   pr.stopKE = s.real("stop_ke");
   pr.restKE = s.real("rest_ke");
   pr.stopDamping = s.real("stop_damping");

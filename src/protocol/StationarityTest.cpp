@@ -8,16 +8,32 @@
 
 namespace chute {
 
-double trendPerBlock(const std::vector<double>& y) {
-  const double n = static_cast<double>(y.size());
-  if (y.size() < 2)
-    return 0.0;
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (std::size_t k = 0; k < y.size(); ++k) {
-    const double x = static_cast<double>(k);
-    sx += x, sy += y[k], sxx += x * x, sxy += x * y[k];
+Trend fitTrend(const std::vector<double>& y) {
+  Trend t;
+  const std::size_t n = y.size();
+  if (n < 2)
+    return t;
+  // Centred sums: the same numbers as the normal equations, without their cancellation.
+  const double xMean = 0.5 * static_cast<double>(n - 1);
+  double yMean = 0;
+  for (double v : y)
+    yMean += v / static_cast<double>(n);
+  double sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = static_cast<double>(k) - xMean;
+    sxx += dx * dx;
+    sxy += dx * (y[k] - yMean);
   }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  t.slope = sxy / sxx;
+  if (n > 2) {
+    double ss = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double r = y[k] - yMean - t.slope * (static_cast<double>(k) - xMean);
+      ss += r * r;
+    }
+    t.slopeError = std::sqrt(ss / static_cast<double>(n - 2) / sxx);
+  }
+  return t;
 }
 
 void StationarityTest::add(double ke, double phi) {
@@ -39,10 +55,16 @@ StationarityVerdict StationarityTest::verdict() const {
   double mean = 0;
   for (double k : ke)
     mean += k / static_cast<double>(ke.size());
-  const double span = static_cast<double>(p_.blocks - 1);
-  v.keTrend = mean > 0 ? trendPerBlock(ke) * span / mean : 0.0;
-  v.phiTrend = trendPerBlock(phi) * span;
-  v.steady = std::fabs(v.keTrend) < p_.keDrift && std::fabs(v.phiTrend) < p_.phiDrift;
+  // A trend that is small but poorly known does not pass: what is held against the allowance is
+  // the drift the average would see if the slope were at the far end of its confidence band.
+  const Trend tk = fitTrend(ke), tp = fitTrend(phi);
+  const double h = p_.horizonBlocks;
+  const double scale = mean > 0 ? h / mean : 0.0;
+  v.keTrend = tk.slope * scale;
+  v.keBound = (std::fabs(tk.slope) + p_.sigmas * tk.slopeError) * scale;
+  v.phiTrend = tp.slope * h;
+  v.phiBound = (std::fabs(tp.slope) + p_.sigmas * tp.slopeError) * h;
+  v.steady = mean > 0 && v.keBound < p_.keDrift && v.phiBound < p_.phiDrift;
   return v;
 }
 

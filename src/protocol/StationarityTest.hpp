@@ -1,6 +1,6 @@
 // When is a flow steady? A test on the time series of block means of KE and packing fraction:
-// the linear trend across the last few blocks must be small against the mean (KE) or absolutely
-// small (phi).
+// the drift that the fitted linear trend predicts over the coming average, taken at the upper
+// end of its confidence band, must be small against KE (relative) and for phi (absolute).
 #pragma once
 
 #include <cstddef>
@@ -10,15 +10,19 @@
 namespace chute {
 
 struct StationarityParams {
-  std::size_t blocks = 5;   // how many consecutive block means the trend is fitted over
-  double keDrift = 0.05;    // allowed |trend| x span, relative to the mean KE
-  double phiDrift = 0.003;  // allowed |trend| x span of phi, absolute
+  std::size_t blocks = 10;   // consecutive block means the trend is fitted over (the last ones)
+  double horizonBlocks = 20; // blocks the drift is projected over: the averaging window
+  double keDrift = 0.05;     // allowed drift of KE over the horizon, relative to the mean KE
+  double phiDrift = 0.003;   // allowed drift of phi over the horizon, absolute
+  double sigmas = 2.0;       // the trend counts at |slope| + sigmas x its standard error
 };
 
 struct StationarityVerdict {
   bool steady = false;
-  double keTrend = 0;  // relative change of KE across the fitted span
-  double phiTrend = 0; // change of phi across the fitted span
+  double keTrend = 0;  // relative change of KE over the horizon by the fitted slope
+  double phiTrend = 0; // change of phi over the horizon by the fitted slope
+  double keBound = 0;  // |keTrend| plus sigmas standard errors: what is held against keDrift
+  double phiBound = 0; // the same for phi against phiDrift
 };
 
 class StationarityTest {
@@ -38,7 +42,12 @@ private:
   std::vector<double> ke_, phi_;
 };
 
-// Least-squares slope of y against 0, 1, 2, ... (per block).
-double trendPerBlock(const std::vector<double>& y);
+// Least-squares line through (0, y0), (1, y1), ...: its slope per block and the standard error of
+// that slope from the scatter about the line (zero for fewer than three points, where there is
+// no scatter to estimate it from).
+struct Trend {
+  double slope = 0, slopeError = 0;
+};
+Trend fitTrend(const std::vector<double>& y);
 
 } // namespace chute

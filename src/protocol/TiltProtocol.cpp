@@ -130,6 +130,16 @@ double TiltProtocol::firstStopped() const {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+std::string TiltProtocol::waitNote() const {
+  const StationarityParams& sp = p_.stationarity;
+  if (series_.blocks() < sp.blocks)
+    return fmt::format("block {} of the {} fitted", series_.blocks() + 1, sp.blocks);
+  const StationarityVerdict v = series_.verdict();
+  return fmt::format("drift over the average at {:g} sigma: KE {:.1f}% of {:.3g}% allowed, phi "
+                     "{:.4f} of {:.4f}",
+                     sp.sigmas, 100 * v.keBound, 100 * sp.keDrift, v.phiBound, sp.phiDrift);
+}
+
 void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom) {
   if (!resumeFrom.empty())
     deserialize(resumeFrom);
@@ -142,8 +152,9 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
     if (stage_ == Stage::Wait) {
       sim.setGlobalDamping(0.0);
       double ke = 0, phi = 0;
+      const std::string wait = "waiting for steady flow at " + label + " (" + waitNote() + ")";
       for (std::int64_t k = 0; k < perBlock; ++k) {
-        host.advance(sim, sampleSteps, "waiting for steady flow at " + label);
+        host.advance(sim, sampleSteps, wait);
         const Observables o = measure(sim, bulk_);
         ke += o.keTrans / static_cast<double>(perBlock);
         phi += o.phiBulk / static_cast<double>(perBlock);

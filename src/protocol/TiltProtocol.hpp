@@ -18,7 +18,7 @@ struct TiltProtocolParams {
   double belowStep = 1.0;     // degrees: below the last flowing angle, step down by this
   double minAngle = 10.0;     // degrees: give up looking for arrest below this
   double block = 10.0;        // tau: one block of the stationarity series
-  double maxWait = 1000.0;    // tau: an angle that is not steady by then is reported unsteady
+  double maxWait = 2000.0;    // tau: an angle that is not steady by then is reported unsteady
   double average = 200.0;     // tau: averaging window in steady flow
   double sampleEvery = 0.2;   // tau: configurations in the window (paper: 1000 in 200 tau)
   double stopKE = 1e-3;       // m g d per sphere: below this the flow has stopped
@@ -96,6 +96,8 @@ private:
   // After the row of a flowing, unsteady or stopped angle: the next stage, or Done at stopAfter.
   void rowDone(Simulation& sim, ProtocolHost& host);
   std::int64_t steps(const Simulation& sim, double tau) const;
+  // Where the wait stands, for the progress line: the blocks so far, or the test's margins.
+  std::string waitNote() const;
 
   TiltProtocolParams p_;
   BulkRegion bulk_;
