@@ -5,6 +5,8 @@
 
 #include <omp.h>
 
+#include "parallel/ThreadShare.hpp"
+
 namespace chute {
 
 void PairForceArrays::resize(std::size_t pairs) {
@@ -144,10 +146,20 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
   std::vector<std::uint32_t>& touching = out.blockTouching;
   touching.resize(static_cast<std::size_t>(blocks));
 
+  // Each thread starts on a run of consecutive blocks holding about its share of the pairs, and
+  // adds the cross shares of the same blocks, whose particles it has just summed.
+  const std::ptrdiff_t pairs = bpb[blocks];
+  const auto split = [&](int s, int shares) {
+    const std::ptrdiff_t target = pairs * s / shares;
+    return static_cast<std::ptrdiff_t>(std::lower_bound(bpb, bpb + blocks, target) - bpb);
+  };
+  const int threads = omp_get_max_threads();
+  StealingSchedule ownBlocks(blocks, threads, split), crossBlocks(blocks, threads, split);
 #pragma omp parallel
   {
-#pragma omp for schedule(dynamic, 1)
-    for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
+    auto own = ownBlocks.taker(), cross = crossBlocks.taker();
+    std::ptrdiff_t blk = 0;
+    while (own.claim(blk)) {
       const std::ptrdiff_t s0 = blk * kBlock, s1 = std::min(n, s0 + kBlock);
       const std::ptrdiff_t k0 = bpb[blk], k1 = bpb[blk + 1];
 #pragma omp simd
@@ -178,9 +190,10 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
       }
     }
     // Each block adds the shares of the cross pairs reaching into it, in ascending pair order,
-    // and then the body forces of its particles, whose contact sums are now complete.
-#pragma omp for schedule(dynamic, 1)
-    for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
+    // and then the body forces of its particles, whose contact sums are now complete. The
+    // shares come from other blocks' entries, so all blocks must be done first.
+#pragma omp barrier
+    while (cross.claim(blk)) {
       for (std::uint32_t q = xb[blk]; q < xb[blk + 1]; ++q) {
         const std::uint32_t k = xp[q], b = pj[k], m = position[k];
         const bool on = flag[k] != 0; // entry m belongs to another pair if k does not touch

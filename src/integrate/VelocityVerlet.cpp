@@ -2,8 +2,10 @@
 #include "integrate/VelocityVerlet.hpp"
 
 #include <algorithm>
+#include <atomic>
 
 #include "model/Units.hpp"
+#include "parallel/ThreadShare.hpp"
 
 namespace chute {
 
@@ -24,26 +26,35 @@ bool kick(ParticleStore& s, double dt, const DriftWatch* watch = nullptr) {
   const double *x0 = Drift ? watch->x0 : nullptr, *y0 = Drift ? watch->y0 : nullptr,
                *z0 = Drift ? watch->z0 : nullptr;
   const double limit2 = Drift ? watch->limit2 : 0.0;
-  int moved = 0;
-#pragma omp parallel for simd schedule(static) reduction(max : moved)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const double a = dtf * im[k];
-    const double b = rot * im[k];
-    vx[k] += a * fx[k];
-    vy[k] += a * fy[k];
-    vz[k] += a * fz[k];
-    wx[k] += b * tx[k];
-    wy[k] += b * ty[k];
-    wz[k] += b * tz[k];
-    if constexpr (Drift) {
-      x[k] += dt * vx[k];
-      y[k] += dt * vy[k];
-      z[k] += dt * vz[k];
-      const double dx = x[k] - x0[k], dy = y[k] - y0[k], dz = z[k] - z0[k];
-      moved = std::max(moved, dx * dx + dy * dy + dz * dz > limit2 ? 1 : 0);
+  // Any thread that finds a sphere too far raises the flag: the same decision for any thread
+  // count.
+  std::atomic<bool> movedFar{false};
+#pragma omp parallel
+  {
+    const IndexRange share = threadShare(n);
+    int moved = 0;
+#pragma omp simd reduction(max : moved)
+    for (std::ptrdiff_t k = share.begin; k < share.end; ++k) {
+      const double a = dtf * im[k];
+      const double b = rot * im[k];
+      vx[k] += a * fx[k];
+      vy[k] += a * fy[k];
+      vz[k] += a * fz[k];
+      wx[k] += b * tx[k];
+      wy[k] += b * ty[k];
+      wz[k] += b * tz[k];
+      if constexpr (Drift) {
+        x[k] += dt * vx[k];
+        y[k] += dt * vy[k];
+        z[k] += dt * vz[k];
+        const double dx = x[k] - x0[k], dy = y[k] - y0[k], dz = z[k] - z0[k];
+        moved = std::max(moved, dx * dx + dy * dy + dz * dz > limit2 ? 1 : 0);
+      }
     }
+    if (moved != 0)
+      movedFar.store(true, std::memory_order_relaxed);
   }
-  return moved != 0;
+  return movedFar.load(std::memory_order_relaxed);
 }
 } // namespace
 

@@ -8,6 +8,7 @@
 
 #include <omp.h>
 
+#include "parallel/ThreadShare.hpp"
 #include "particles/HeapBytes.hpp"
 
 namespace chute {
@@ -41,6 +42,7 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
   // holds it, and stored as (smaller slot, larger slot). The distance is the force loop's
   // (nearest image of the difference), and it is symmetric, so the pair set is exactly that
   // of a test of every particle against every other.
+  ItemCounter rows(static_cast<std::ptrdiff_t>(nz) * ny);
 #pragma omp parallel
   {
 #pragma omp single
@@ -51,51 +53,52 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
     // neighbours, copied contiguously so that the distance test is one SIMD loop.
     std::vector<std::uint32_t> slot, hit;
     AlignedVector<double> cx_, cy_, cz_, cim;
-#pragma omp for schedule(dynamic, 16) collapse(2)
-    for (int cz = 0; cz < nz; ++cz)
-      for (int cy = 0; cy < ny; ++cy)
-        for (int cx = 0; cx < nx; ++cx) {
-          const std::uint32_t m0 = cells.begin(cx, cy, cz), m1 = cells.end(cx, cy, cz);
-          if (m0 == m1)
+    std::ptrdiff_t row = 0;
+    while (rows.claim(row)) {
+      const int cz = static_cast<int>(row / ny), cy = static_cast<int>(row % ny);
+      for (int cx = 0; cx < nx; ++cx) {
+        const std::uint32_t m0 = cells.begin(cx, cy, cz), m1 = cells.end(cx, cy, cz);
+        if (m0 == m1)
+          continue;
+        slot.clear();
+        for (std::uint32_t m = m0; m < m1; ++m)
+          slot.push_back(cells.slot(m));
+        for (const Offset& o : kHalfStencil) {
+          const int zz = cz + o.dz;
+          if (zz >= nz)
             continue;
-          slot.clear();
-          for (std::uint32_t m = m0; m < m1; ++m)
+          const int yy = wrapCell(cy + o.dy, ny), xx = wrapCell(cx + o.dx, nx);
+          const std::uint32_t q0 = cells.begin(xx, yy, zz), q1 = cells.end(xx, yy, zz);
+          for (std::uint32_t m = q0; m < q1; ++m)
             slot.push_back(cells.slot(m));
-          for (const Offset& o : kHalfStencil) {
-            const int zz = cz + o.dz;
-            if (zz >= nz)
-              continue;
-            const int yy = wrapCell(cy + o.dy, ny), xx = wrapCell(cx + o.dx, nx);
-            const std::uint32_t q0 = cells.begin(xx, yy, zz), q1 = cells.end(xx, yy, zz);
-            for (std::uint32_t m = q0; m < q1; ++m)
-              slot.push_back(cells.slot(m));
-          }
-          const std::size_t count = slot.size();
-          cx_.resize(count), cy_.resize(count), cz_.resize(count), cim.resize(count);
-          hit.resize(count);
-          for (std::size_t q = 0; q < count; ++q) {
-            const std::uint32_t b = slot[q];
-            cx_[q] = x[b], cy_[q] = y[b], cz_[q] = z[b], cim[q] = im[b];
-          }
-          const double *px = cx_.data(), *py = cy_.data(), *pz = cz_.data(), *pm = cim.data();
-          std::uint32_t* h = hit.data();
-          for (std::size_t p = 0; p < m1 - m0; ++p) {
-            const double ax = px[p], ay = py[p], az = pz[p];
-            const bool aBed = pm[p] == 0.0;
-#pragma omp simd
-            for (std::size_t q = p + 1; q < count; ++q) {
-              const double ddx = box.wrapDx(ax - px[q]), ddy = box.wrapDy(ay - py[q]);
-              const double ddz = az - pz[q];
-              h[q] = ddx * ddx + ddy * ddy + ddz * ddz < cut2 && !(aBed && pm[q] == 0.0);
-            }
-            const std::uint32_t a = slot[p];
-            for (std::size_t q = p + 1; q < count; ++q)
-              if (h[q]) {
-                out.push_back(std::min(a, slot[q]));
-                out.push_back(std::max(a, slot[q]));
-              }
-          }
         }
+        const std::size_t count = slot.size();
+        cx_.resize(count), cy_.resize(count), cz_.resize(count), cim.resize(count);
+        hit.resize(count);
+        for (std::size_t q = 0; q < count; ++q) {
+          const std::uint32_t b = slot[q];
+          cx_[q] = x[b], cy_[q] = y[b], cz_[q] = z[b], cim[q] = im[b];
+        }
+        const double *px = cx_.data(), *py = cy_.data(), *pz = cz_.data(), *pm = cim.data();
+        std::uint32_t* h = hit.data();
+        for (std::size_t p = 0; p < m1 - m0; ++p) {
+          const double ax = px[p], ay = py[p], az = pz[p];
+          const bool aBed = pm[p] == 0.0;
+#pragma omp simd
+          for (std::size_t q = p + 1; q < count; ++q) {
+            const double ddx = box.wrapDx(ax - px[q]), ddy = box.wrapDy(ay - py[q]);
+            const double ddz = az - pz[q];
+            h[q] = ddx * ddx + ddy * ddy + ddz * ddz < cut2 && !(aBed && pm[q] == 0.0);
+          }
+          const std::uint32_t a = slot[p];
+          for (std::size_t q = p + 1; q < count; ++q)
+            if (h[q]) {
+              out.push_back(std::min(a, slot[q]));
+              out.push_back(std::max(a, slot[q]));
+            }
+        }
+      }
+    }
   }
 
   // Canonical (i, j) order: a counting sort on i (serial: two light passes over the pairs),
