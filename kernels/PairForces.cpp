@@ -118,8 +118,8 @@ PairData pairData(const ContactLaw& law, const ParticleStore& store, const Perio
   return count;
 }
 
-// Production: evaluates and sums block by block. A thread that takes a block (dynamic
-// scheduling) tests, compacts, evaluates and sums that block's pairs and writes only that block's
+// Production: evaluates and sums block by block. A thread that takes a block (stealing
+// schedule) tests, compacts, evaluates and sums that block's pairs and writes only that block's
 // particles, so no sum depends on which thread did what, and the block's data stay in cache
 // from the touching test to the sum. The law is one SIMD loop over the block's touching pairs;
 // the sum onto particles is then a plain loop in pair order (see PairForces.hpp for why not a
@@ -148,7 +148,7 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
 
   // Each thread starts on a run of consecutive blocks holding about its share of the pairs, and
   // adds the cross shares of the same blocks, whose particles it has just summed.
-  const std::ptrdiff_t pairs = bpb[blocks];
+  const std::ptrdiff_t pairs = blocks > 0 ? bpb[blocks] : 0;
   const auto split = [&](int s, int shares) {
     const std::ptrdiff_t target = pairs * s / shares;
     return static_cast<std::ptrdiff_t>(std::lower_bound(bpb, bpb + blocks, target) - bpb);

@@ -104,7 +104,7 @@ TEST(BranchSweep, ABranchIsTheSameAngleAdvancedDirectlyFromTheSourceState) {
   sim.setGlobalDamping(0.0);
   const auto sampleSteps = std::max<std::int64_t>(1, std::llround(p.sampleEvery / cfg.sim.dt));
   const auto perBlock = std::max<std::int64_t>(1, std::llround(p.block / p.sampleEvery));
-  StationarityTest series(p.stationarity);
+  StationarityTest series(p.stationarityTest());
   double waited = 0;
   bool steady = false;
   for (;;) {

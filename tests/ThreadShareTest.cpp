@@ -70,3 +70,22 @@ TEST(ThreadShare, StaticSharesCoverTheRangeInAlignedRuns) {
     }
   }
 }
+
+TEST(ThreadShare, ItemCounterHandsOutEveryItemExactlyOnce) {
+  for (int threads : {1, 2, 5}) {
+    const std::ptrdiff_t items = 777;
+    std::vector<int> taken(static_cast<std::size_t>(items), 0);
+    ItemCounter counter(items);
+#pragma omp parallel num_threads(threads)
+    {
+      std::ptrdiff_t item = 0;
+      while (counter.claim(item)) {
+#pragma omp atomic
+        ++taken[static_cast<std::size_t>(item)];
+      }
+    }
+    for (std::ptrdiff_t k = 0; k < items; ++k)
+      ASSERT_EQ(taken[static_cast<std::size_t>(k)], 1) << "item " << k << ", " << threads
+                                                        << " threads";
+  }
+}

@@ -77,18 +77,18 @@ TEST(Stationarity, ASmallTrendInNoiseTooLargeToBoundItIsNotSteady) {
 
 TEST(Stationarity, ASlowRelaxationIsNotSteadyUntilItHasMostlyDecayed) {
   // KE relaxing as 230 + x(t), x = 60 exp(-t / 360 tau), in 10 tau blocks: a transient as slow as
-  // the 25 degree one of the full default run. The trend projects a drift of (200/360) x over the
+  // the 26 degree one of the first full default run. The trend projects a drift of (200/360) x over the
   // 200 tau average, below 5% of 230 + x only once x < 22.75, i.e. t > 349 tau at the fit's
   // centre. The old test (5 blocks, 5% over their 40 tau) passed it at once: (40/360) x / KE is
   // 2% at t = 50 tau.
   auto ke = [](double t) { return 230.0 + 60.0 * std::exp(-t / 360.0); };
   auto verdictAt = [&](int lastBlock) { // the fit's 10 blocks centre on 10 (lastBlock - 4) tau
-    StationarityTest s;
+    StationarityTest s; // the defaults: 10 blocks, the drift projected over 20
     for (int b = 0; b <= lastBlock; ++b)
       s.add(ke(10.0 * b + 5.0), 0.55);
     return s.verdict();
   };
-  EXPECT_FALSE(verdictAt(9).steady);  // centre 50 tau: x = 52.0, drift 28.9 / 282 = 10.2%
+  EXPECT_FALSE(verdictAt(9).steady);  // centre 50 tau: x = 52.2, drift 29.0 / 282.2 = 10.3%
   EXPECT_FALSE(verdictAt(24).steady); // centre 200 tau: x = 34.4, 19.1 / 264 = 7.2%
   EXPECT_NEAR(verdictAt(24).keTrend, -(200.0 / 360.0) * 60 * std::exp(-200.0 / 360) / ke(200),
               2e-3);
@@ -221,7 +221,7 @@ TiltProtocolParams mechanicsParams() {
 
 TEST(TiltProtocol, UsesItsStationaritySettings) {
   // steady_blocks = 2 with a drift allowance nothing exceeds: steady after exactly two blocks
-  // (the default test would need five).
+  // (the default test would need ten).
   TiltProtocolParams p = mechanicsParams();
   p.minAngle = 10; // 24 deg only: the next angle, 8 deg, is below it
   Simulation sim = fallingPile();

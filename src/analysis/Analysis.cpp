@@ -2,6 +2,7 @@
 #include "analysis/Analysis.hpp"
 
 #include <algorithm>
+#include <exception>
 
 #include "analysis/PileGeometry.hpp"
 #include "io/BinaryArchive.hpp"
@@ -29,10 +30,30 @@ void Analysis::add(const Snapshot& s) {
   theta_ = s.thetaDeg;
   mu_ = s.mu;
   ++frames_;
-  contacts_.add(s, g);
-  profiles_->add(s, g);
-  gr_->add(s, g.bulk);
-  sq_.add(s, g.bulk);
+  // The accumulators share nothing but the snapshot they read, so the two costliest, g(r) and
+  // S(q), run side by side; each sums in its own fixed order, as it would alone. An exception may
+  // not leave a section: it is carried out and rethrown.
+  std::exception_ptr failed[2];
+#pragma omp parallel sections
+  {
+#pragma omp section
+    try {
+      gr_->add(s, g.bulk);
+    } catch (...) {
+      failed[0] = std::current_exception();
+    }
+#pragma omp section
+    try {
+      sq_.add(s, g.bulk);
+      contacts_.add(s, g);
+      profiles_->add(s, g);
+    } catch (...) {
+      failed[1] = std::current_exception();
+    }
+  }
+  for (const auto& e : failed)
+    if (e)
+      std::rethrow_exception(e);
 }
 
 AnalysisResults Analysis::results() const {

@@ -73,8 +73,6 @@ RunConfig RunConfig::from(Settings& s) {
   pr.maxWait = s.real("steady_max_wait");
   pr.average = s.real("average_time");
   pr.sampleEvery = s.real("sample_every");
-  // The drift that matters is the one the average would see.
-  pr.stationarity.horizonBlocks = pr.average / pr.block;
   pr.stopKE = s.real("stop_ke");
   pr.restKE = s.real("rest_ke");
   pr.stopDamping = s.real("stop_damping");

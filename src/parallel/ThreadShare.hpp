@@ -42,14 +42,16 @@ private:
 };
 
 // Contiguous shares of the items, one for each thread, which its owner takes in order; a thread
-// done with its own share takes what is left of the others' (the way libomp runs a dynamic
-// loop). Contiguous shares keep neighbouring blocks, and so their shared particles, on one
-// thread. Which thread takes which item must not matter to the result.
+// done with its own share takes from the front of what is left of the others' (libomp runs a
+// nonmonotonic dynamic loop much the same way, stealing from the back). Contiguous shares keep
+// neighbouring blocks, and so their shared particles, on one thread. Which thread takes which
+// item must not matter to the result.
 class StealingSchedule {
 public:
-  static constexpr int kMaxShares = 64; // more threads than this only steal
-  // Share s is [bound(s), bound(s + 1)), with the bounds chosen by `split(s, shares)`: an item
-  // index, non-decreasing in s, 0 at s = 0 and `items` at s = shares.
+  static constexpr int kMaxShares = 64; // thread t > 64 starts on share t mod 64
+  // Share s is [split(s, shares), split(s + 1, shares)) for 0 < s < shares - 1; the first
+  // starts at 0 and the last ends at `items`. split must be non-decreasing in s, within
+  // [0, items].
   template <class Split> StealingSchedule(std::ptrdiff_t items, int threads, Split split) {
     count_ = std::clamp(threads, 1, kMaxShares);
     for (int s = 0; s < count_; ++s) {

@@ -11,7 +11,7 @@ namespace chute {
 
 struct StationarityParams {
   std::size_t blocks = 10;   // consecutive block means the trend is fitted over (the last ones)
-  double horizonBlocks = 20; // blocks the drift is projected over: the averaging window
+  double horizonBlocks = 20; // blocks the drift is projected over (the protocol: its average)
   double keDrift = 0.05;     // allowed drift of KE over the horizon, relative to the mean KE
   double phiDrift = 0.003;   // allowed drift of phi over the horizon, absolute
   double sigmas = 2.0;       // the trend counts at |slope| + sigmas x its standard error

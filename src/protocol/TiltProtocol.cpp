@@ -65,7 +65,7 @@ std::int64_t TiltProtocol::steps(const Simulation& sim, double tau) const {
 }
 
 TiltProtocol::TiltProtocol(TiltProtocolParams p, BulkRegion bulk)
-    : p_(std::move(p)), bulk_(bulk), series_(p_.stationarity) {
+    : p_(std::move(p)), bulk_(bulk), series_(p_.stationarityTest()) {
   theta_ = p_.flowAngles.at(0);
 }
 

@@ -27,7 +27,15 @@ struct TiltProtocolParams {
   double maxRelax = 1000.0;   // tau: relaxation limit of a stopped pile
   int staticConfigs = 5;      // configurations measured in a static pile
   double staticSpacing = 1.0; // tau between them
-  StationarityParams stationarity;
+  StationarityParams stationarity; // its horizonBlocks is set by stationarityTest()
+
+  // The test as the protocol runs it: the drift that matters is the one the average would see,
+  // so it is projected over average / block blocks.
+  StationarityParams stationarityTest() const {
+    StationarityParams s = stationarity;
+    s.horizonBlocks = average / block;
+    return s;
+  }
 };
 
 enum class AngleState { Flowing, Unsteady, Stopped, Static };
