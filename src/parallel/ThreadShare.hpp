@@ -1,7 +1,7 @@
 // Work sharing inside an `omp parallel` region by hand, for the step loop's hot regions.
 // Debian's LLVM libomp 14 formats a string (vsnprintf, ~1700 instructions) at every
 // worksharing-loop start and at every chunk a dynamic loop hands out: 94 times a step at N = 2000
-// on 2 threads, 16% of the perf gate's instructions.
+// on 2 threads, 16% of the step's instructions under callgrind.
 #pragma once
 
 #include <algorithm>
@@ -48,7 +48,7 @@ private:
 // item must not matter to the result.
 class StealingSchedule {
 public:
-  static constexpr int kMaxShares = 64; // thread t > 64 starts on share t mod 64
+  static constexpr int kMaxShares = 64; // thread t >= 64 starts on share t mod 64
   // Share s is [split(s, shares), split(s + 1, shares)) for 0 < s < shares - 1; the first
   // starts at 0 and the last ends at `items`. split must be non-decreasing in s, within
   // [0, items].
