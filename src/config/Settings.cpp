@@ -260,12 +260,26 @@ std::string Settings::toToml() const {
 }
 
 std::string Settings::helpTable() {
+  // Columns as wide as their widest entry, so that long keys and defaults keep the table aligned.
+  std::size_t wKey = 3, wUnit = 4, wDefault = 7, wRange = 5;
+  auto shown = [](const auto& s) {
+    return s.defaultValue.empty() ? std::string("-") : s.defaultValue;
+  };
+  for (const auto& s : specs()) {
+    wKey = std::max(wKey, s.key.size());
+    wUnit = std::max(wUnit, s.unit.size());
+    wDefault = std::max(wDefault, shown(s).size());
+    wRange = std::max(wRange, s.range().size());
+  }
   std::ostringstream out;
-  out << fmt::format("  {:<14} {:<10} {:<10} {:<22} {}\n", "KEY", "UNIT", "DEFAULT", "RANGE",
-                     "MEANING");
+  auto row = [&](const std::string& key, const std::string& unit, const std::string& def,
+                 const std::string& range, const std::string& help) {
+    out << fmt::format("  {:<{}} {:<{}} {:<{}} {:<{}} {}\n", key, wKey, unit, wUnit, def, wDefault,
+                       range, wRange, help);
+  };
+  row("KEY", "UNIT", "DEFAULT", "RANGE", "MEANING");
   for (const auto& s : specs())
-    out << fmt::format("  {:<14} {:<10} {:<10} {:<22} {}\n", s.key, s.unit,
-                       s.defaultValue.empty() ? "-" : s.defaultValue, s.range(), s.help);
+    row(s.key, s.unit, shown(s), s.range(), s.help);
   return out.str();
 }
 
