@@ -1,0 +1,84 @@
+// tools/compare-paper.py on a hand-made sweep folder whose verdicts and stepping time are known.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "ScratchFiles.hpp"
+
+using namespace chute::test;
+namespace fs = std::filesystem;
+
+namespace {
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+// Runs the script on `run`; the exit code, and stdout followed by stderr in `output`.
+int compare(const fs::path& run, std::string& output) {
+  const fs::path out = freshPath("chute_compare_", "out.txt");
+  const std::string cmd = std::string("/usr/bin/python3 ") + CHUTE_SOURCE_DIR +
+                          "/tools/compare-paper.py " + run.string() + " > " + out.string() +
+                          " 2>&1";
+  const int status = std::system(cmd.c_str());
+  output = slurp(out);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The line of the table that starts with `quantity`.
+std::string rowOf(const std::string& output, const std::string& quantity) {
+  const auto at = output.find("| " + quantity + " |");
+  return at == std::string::npos ? "" : output.substr(at, output.find('\n', at) - at);
+}
+} // namespace
+
+TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
+  const fs::path run = freshPath("chute_compare_", "run");
+  // Flowing at 21 and 20 degrees with the paper's trends, stopped at 19, static at 0 with
+  // phi 0.595 +- 0.001 (within 0.005 + 0.001 of 0.599), and a stiff point at 20 whose s_c is
+  // not lower than the soft one's (so that row must say no).
+  write(run / "sweep.csv",
+        "# comment line\n"
+        "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
+        "s_c_err,kn\n"
+        "21,flowing,300,20,1,0.57,0.001,1000,3.0,0.1,0.3,0.01,4.05,0.1,200000\n"
+        "20,flowing,300,10,1,0.58,0.001,1000,3.5,0.1,0.2,0.01,4.9,0.1,200000\n"
+        "19,stopped,100,1e-9,0,0.59,0.0001,5,4.6,0,0.01,0,6.9,0,200000\n"
+        "0,static,50,1e-9,0,0.595,0.001,5,4.7,0,0.005,0,7.0,0,200000\n"
+        "20,flowing,300,12,1,0.575,0.001,1000,3.2,0.1,0.1,0.01,5.0,0.1,20000000\n");
+  write(run / "summary.json", R"({"kn": 200000.0, "theta_r_first_stopped_deg": 19.0,
+                                  "theta_r_last_flowing_deg": 20.0, "threads": 2})");
+  // 3600 s of stepping in the sweep (two rows of 1000 steps at 1000 steps/s, then 3598000 steps
+  // at 1000 steps/s) and 0.5 h in the stiff folder; the first row of each file has no interval.
+  write(run / "thermo.csv", "step,steps_per_s\n0,0\n1000,1000\n2000,1000\n3600000,1000\n");
+  write(run / "angle_20.00_stiff" / "thermo.csv", "step,steps_per_s\n10,0\n1800010,1000\n");
+
+  std::string out;
+  ASSERT_EQ(compare(run, out), 0) << out;
+  EXPECT_NE(rowOf(out, "angle of repose θ_r").find("| yes |"), std::string::npos) << out;
+  EXPECT_NE(rowOf(out, "static φ at θ = 0").find("0.5950 ± 0.0010 | yes"), std::string::npos);
+  EXPECT_NE(rowOf(out, "flowing φ as θ falls").find("| yes |"), std::string::npos);
+  EXPECT_NE(rowOf(out, "flowing KE as θ falls").find("| yes |"), std::string::npos);
+  EXPECT_NE(rowOf(out, "flowing z_c").find("3.000, 3.500 | yes"), std::string::npos);
+  EXPECT_NE(rowOf(out, "s_c at rest").find("6.900, 7.000 | yes"), std::string::npos);
+  EXPECT_NE(rowOf(out, "k_n = 2e+07 at 20° (Fig. 4 *)").find("| no |"), std::string::npos)
+      << "s_c 5.0 is above the soft 4.9";
+  EXPECT_NE(out.find(": 1.50 h;"), std::string::npos) << out;
+
+  // Static phi 0.610 is off the paper's by more than the errors.
+  write(run / "sweep.csv", slurp(run / "sweep.csv").replace(
+                               slurp(run / "sweep.csv").find("0,static,50,1e-9,0,0.595"), 24,
+                               "0,static,50,1e-9,0,0.610"));
+  ASSERT_EQ(compare(run, out), 0) << out;
+  EXPECT_NE(rowOf(out, "static φ at θ = 0").find("| no |"), std::string::npos) << out;
+
+  // A folder without a sweep: one line naming the folder, non-zero exit.
+  const fs::path empty = freshPath("chute_compare_", "empty");
+  fs::create_directories(empty);
+  EXPECT_NE(compare(empty, out), 0);
+  EXPECT_NE(out.find(empty.string()), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}

@@ -1,0 +1,111 @@
+#!/usr/bin/python3
+"""A finished sweep beside the paper: prints a Markdown table of the paper's numbers and claims
+(Silbert et al., Granular "glass" transition) with the sweep's own, and the stepping wall time.
+
+Usage: /usr/bin/python3 tools/compare-paper.py RUN_DIR
+Reads RUN_DIR/sweep.csv, RUN_DIR/summary.json and the thermo.csv files of the run (the wall
+time is the sum of the thermo rows' step counts over their measured rates, so it covers every
+process of a resumed run and leaves out the time between them).
+"""
+import csv
+import glob
+import json
+import os
+import sys
+
+
+def rows_of(run):
+    with open(os.path.join(run, "sweep.csv")) as f:
+        lines = [l for l in f if not l.startswith("#")]
+    out = []
+    for r in csv.DictReader(lines):
+        for k in r:
+            if k != "state":
+                r[k] = float(r[k]) if r[k] not in ("", "nan") else float("nan")
+        out.append(r)
+    return out
+
+
+def stepping_hours(run):
+    seconds = 0.0
+    for path in [os.path.join(run, "thermo.csv")] + glob.glob(os.path.join(run, "angle_*", "thermo.csv")):
+        with open(path) as f:
+            previous = None
+            for r in csv.DictReader(f):
+                step, rate = int(r["step"]), float(r["steps_per_s"])
+                if previous is not None and rate > 0 and step > previous:
+                    seconds += (step - previous) / rate
+                previous = step
+    return seconds / 3600.0
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit("usage: compare-paper.py RUN_DIR")
+    run = sys.argv[1]
+    try:
+        rows = rows_of(run)
+        summary = json.load(open(os.path.join(run, "summary.json")))
+    except (OSError, ValueError, KeyError) as e:
+        sys.exit(f"compare-paper: {run}: not a finished sweep ({e})")
+    base_kn = summary.get("kn")
+    sweep = [r for r in rows if r["kn"] == base_kn]
+    flowing = sorted((r for r in sweep if r["state"] == "flowing"), key=lambda r: -r["theta"])
+    static = [r for r in sweep if r["state"] == "static"]
+    stopped = [r for r in sweep if r["state"] == "stopped"]
+    rest = stopped + static
+    stiff = [r for r in rows if r["kn"] != base_kn]
+
+    def fmt(values, digits=3):
+        return ", ".join(f"{v:.{digits}f}" for v in values) if values else "none"
+
+    lo, hi = summary.get("theta_r_first_stopped_deg"), summary.get("theta_r_last_flowing_deg")
+    table = [("quantity", "paper", "chute", "agrees")]
+    if lo is not None and hi is not None:
+        table.append(("angle of repose θ_r", "≈ 19.4°", f"between {lo:g}° (stopped) and {hi:g}° (flowing)",
+                      "yes" if lo <= 19.4 <= hi else "no"))
+    if static:
+        s = static[-1]
+        ok = abs(s["phi"] - 0.599) <= 0.005 + s["phi_err"]
+        table.append(("static φ at θ = 0", "0.599 ± 0.005", f"{s['phi']:.4f} ± {s['phi_err']:.4f}",
+                      "yes" if ok else "no"))
+    if flowing:
+        phis = [r["phi"] for r in flowing]
+        table.append(("flowing φ as θ falls", "rises", fmt(phis, 4) + f" (θ = {fmt([r['theta'] for r in flowing], 0)})",
+                      "yes" if all(b >= a for a, b in zip(phis, phis[1:])) else "no"))
+        kes = [r["ke"] for r in flowing]
+        table.append(("flowing KE as θ falls", "falls", fmt(kes, 3),
+                      "yes" if all(b <= a for a, b in zip(kes, kes[1:])) else "no"))
+        zcs = [r["z_c"] for r in flowing]
+        table.append(("flowing z_c", "< 4, rising as θ falls", fmt(zcs),
+                      "yes" if max(zcs) < 4 and all(b >= a for a, b in zip(zcs, zcs[1:])) else "no"))
+        scs = [r["s_c"] for r in flowing]
+        table.append(("flowing s_c", "< 6, rising as θ falls", fmt(scs),
+                      "yes" if max(scs) < 6 and all(b >= a for a, b in zip(scs, scs[1:])) else "no"))
+        ncs = [r["n_c"] for r in flowing]
+        table.append(("flowing n_c", "finite, falling as θ falls", fmt(ncs),
+                      "yes" if min(ncs) > 0 and all(b <= a for a, b in zip(ncs, ncs[1:])) else "no"))
+    if rest:
+        table.append(("z_c at rest", "well above 4", fmt([r["z_c"] for r in rest]),
+                      "yes" if min(r["z_c"] for r in rest) > 4 else "no"))
+        table.append(("s_c at rest", "> 6 (hyperstatic)", fmt([r["s_c"] for r in rest]),
+                      "yes" if min(r["s_c"] for r in rest) > 6 else "no"))
+        table.append(("n_c at rest", "almost none plastic", fmt([r["n_c"] for r in rest], 4), ""))
+    for s in stiff:
+        same = [r for r in flowing if r["theta"] == s["theta"]]
+        if same:
+            ok = s["z_c"] < same[0]["z_c"] and s["s_c"] < same[0]["s_c"]
+            table.append((f"k_n = {s['kn']:g} at {s['theta']:g}° (Fig. 4 *)", "lower z_c and s_c",
+                          f"z_c {s['z_c']:.3f}, s_c {s['s_c']:.3f} against {same[0]['z_c']:.3f}, {same[0]['s_c']:.3f}",
+                          "yes" if ok else "no"))
+    print("| " + " | ".join(table[0]) + " |")
+    print("|" + "---|" * len(table[0]))
+    for row in table[1:]:
+        print("| " + " | ".join(row) + " |")
+    print(f"\nstepping time summed over the run's processes (from the thermo rates; branches that ran "
+          f"side by side count each): {stepping_hours(run):.2f} h; "
+          f"{summary.get('threads', '?')} threads in the last process")
+
+
+if __name__ == "__main__":
+    main()
