@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <tuple>
 #include <map>
 #include <numeric>
 #include <random>
@@ -181,6 +183,53 @@ TEST(NeighbourList, MortonCodeInterleavesBits) {
   EXPECT_EQ(MortonCellList::mortonCode(0, 0, 1), 4u);
   EXPECT_EQ(MortonCellList::mortonCode(3, 0, 0), 9u);
   EXPECT_EQ(MortonCellList::mortonCode(2, 2, 2), 56u);
+}
+
+// The reorder against a plain sort by (Morton code of the cell, id), with the cells worked out
+// here from the box: gases of shuffled ids, crowded (so that a cell's spheres must be put in id
+// order), whose height grows and shrinks between sorts (so the cell grid changes).
+TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) {
+  const double cutoff = 1.1;
+  const PeriodicBox box{6.9, 5.6};
+  std::mt19937 rng(11);
+  MortonCellList cells;
+  for (const double height : {4.0, 19.0, 2.5, 7.0}) {
+    ParticleStore gas;
+    std::vector<int> ids(600);
+    std::iota(ids.begin(), ids.end(), -300);
+    std::shuffle(ids.begin(), ids.end(), rng);
+    std::uniform_real_distribution<double> u(-0.5, 1.5), h(0.0, 1.0);
+    for (int id : ids)
+      gas.add(id, ParticleType::Mobile, box.lx * u(rng), box.ly * u(rng), 3.0 + height * h(rng));
+    const std::vector<int> before(gas.id.begin(), gas.id.end());
+
+    const int nx = static_cast<int>(box.lx / cutoff), ny = static_cast<int>(box.ly / cutoff);
+    const double zlo = *std::min_element(gas.z.begin(), gas.z.end());
+    std::vector<std::tuple<std::uint64_t, int, std::array<int, 3>>> expected;
+    for (std::size_t k = 0; k < gas.size(); ++k) {
+      const int cx = std::min(nx - 1, static_cast<int>(box.foldX(gas.x[k]) / (box.lx / nx)));
+      const int cy = std::min(ny - 1, static_cast<int>(box.foldY(gas.y[k]) / (box.ly / ny)));
+      const int cz = static_cast<int>((gas.z[k] - zlo) / cutoff);
+      expected.emplace_back(MortonCellList::mortonCode(cx, cy, cz), gas.id[k],
+                            std::array<int, 3>{cx, cy, cz});
+    }
+    std::sort(expected.begin(), expected.end());
+
+    cells.sortAndBin(gas, box, cutoff);
+    ASSERT_EQ(cells.nx(), nx);
+    ASSERT_EQ(cells.nz(), static_cast<int>((*std::max_element(gas.z.begin(), gas.z.end()) - zlo) /
+                                           cutoff) + 1);
+    std::size_t shared = 0;
+    for (std::size_t k = 0; k < gas.size(); ++k) {
+      const auto& [code, id, c] = expected[k];
+      ASSERT_EQ(gas.id[k], id) << "slot " << k << " at height " << height;
+      EXPECT_EQ(before[cells.order()[k]], id) << "order() must say where slot " << k << " was";
+      EXPECT_LE(cells.begin(c[0], c[1], c[2]), k);
+      EXPECT_GT(cells.end(c[0], c[1], c[2]), k);
+      shared += k > 0 && std::get<0>(expected[k - 1]) == code;
+    }
+    EXPECT_GT(shared, 100u) << "too few cells hold several spheres to test the order by id";
+  }
 }
 
 TEST(NeighbourList, BlocksOwnTheirPairsInCanonicalOrderAndCrossPairsAreIndexed) {

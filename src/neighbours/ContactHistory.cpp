@@ -3,11 +3,22 @@
 
 #include <algorithm>
 
+#include <omp.h>
+
+#include "parallel/ThreadShare.hpp"
+
 namespace chute {
 
 void ContactHistory::resize(std::size_t pairs) {
   for (auto* c : {&sx, &sy, &sz, &touching, &plastic})
-    c->assign(pairs, 0.0);
+    c->resize(pairs);
+  // Zeroed in parallel: at a rebuild every ~24 steps a serial fill left the other thread idle.
+#pragma omp parallel
+  {
+    const IndexRange share = threadShare(static_cast<std::ptrdiff_t>(pairs));
+    for (auto* c : {&sx, &sy, &sz, &touching, &plastic})
+      std::fill(c->begin() + share.begin, c->begin() + share.end, 0.0);
+  }
 }
 
 void ContactHistory::reorder(const std::vector<std::uint32_t>& from) {
@@ -20,19 +31,42 @@ void ContactHistory::reorder(const std::vector<std::uint32_t>& from) {
 }
 
 void HistoryCarry::collect(const VerletList& list, const ContactHistory& history) {
-  for (auto* v : {&a_, &b_})
-    v->clear();
-  for (auto* v : {&sx_, &sy_, &sz_, &plastic_})
-    v->clear();
-  for (std::size_t k = 0; k < list.size(); ++k)
-    if (history.touching[k] > 0.0) {
-      a_.push_back(list.i[k]);
-      b_.push_back(list.j[k]);
-      sx_.push_back(history.sx[k]);
-      sy_.push_back(history.sy[k]);
-      sz_.push_back(history.sz[k]);
-      plastic_.push_back(history.plastic[k]);
+  // Two passes over static shares of the list: count each share's contacts, then write them at
+  // the share's offset. The carried contacts come out in list order for any thread count.
+  const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(list.size());
+  std::vector<std::size_t> start;
+#pragma omp parallel
+  {
+    const IndexRange share = threadShare(pairs, 1);
+    const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp single
+    start.assign(static_cast<std::size_t>(omp_get_num_threads()) + 1, 0);
+    std::size_t mine = 0;
+    for (std::ptrdiff_t k = share.begin; k < share.end; ++k)
+      mine += history.touching[k] > 0.0;
+    start[me + 1] = mine;
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t t = 1; t < start.size(); ++t)
+        start[t] += start[t - 1];
+      for (auto* v : {&a_, &b_})
+        v->resize(start.back());
+      for (auto* v : {&sx_, &sy_, &sz_, &plastic_})
+        v->resize(start.back());
     }
+    std::size_t m = start[me];
+    for (std::ptrdiff_t k = share.begin; k < share.end; ++k)
+      if (history.touching[k] > 0.0) {
+        a_[m] = list.i[k];
+        b_[m] = list.j[k];
+        sx_[m] = history.sx[k];
+        sy_[m] = history.sy[k];
+        sz_[m] = history.sz[k];
+        plastic_[m] = history.plastic[k];
+        ++m;
+      }
+  }
 }
 
 void HistoryCarry::apply(const VerletList& list, const std::vector<std::uint32_t>* order,

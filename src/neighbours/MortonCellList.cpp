@@ -6,6 +6,9 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <omp.h>
+
+#include "parallel/ThreadShare.hpp"
 
 namespace chute {
 
@@ -45,13 +48,24 @@ void MortonCellList::setGeometry(ParticleStore& store, const PeriodicBox& box, d
   wy_ = box.ly / ny_;
   wz_ = minCell;
 
-  double zmin = 0.0, zmax = 0.0;
-  if (n > 0) {
-    auto [lo, hi] = std::minmax_element(store.z.begin(), store.z.end());
-    zmin = *lo;
-    zmax = *hi;
+  // Extent in z and folding in x and y in one parallel pass; a non-finite coordinate anywhere
+  // is a blow-up (min and max alone would pass over a NaN).
+  double zmin = n > 0 ? store.z[0] : 0.0, zmax = zmin;
+  bool finite = true;
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel reduction(min : zmin) reduction(max : zmax) reduction(&& : finite)
+  {
+    const IndexRange share = threadShare(count);
+    for (std::ptrdiff_t k = share.begin; k < share.end; ++k) {
+      const double z = store.z[k];
+      finite = finite && std::isfinite(z) && std::isfinite(store.x[k]) && std::isfinite(store.y[k]);
+      zmin = std::min(zmin, z);
+      zmax = std::max(zmax, z);
+      store.x[k] = box.foldX(store.x[k]);
+      store.y[k] = box.foldY(store.y[k]);
+    }
   }
-  if (!std::isfinite(zmin) || !std::isfinite(zmax))
+  if (!finite || !std::isfinite(zmin) || !std::isfinite(zmax))
     throw std::runtime_error("simulation blew up: a particle position is not finite");
   zlo_ = zmin;
   const double height = zmax - zmin;
@@ -59,10 +73,28 @@ void MortonCellList::setGeometry(ParticleStore& store, const PeriodicBox& box, d
     throw std::runtime_error(
         fmt::format("simulation blew up: particles span {:.3g} d in z", height));
   nz_ = static_cast<int>(height / wz_) + 1;
-  for (std::size_t k = 0; k < n; ++k) {
-    store.x[k] = box.foldX(store.x[k]);
-    store.y[k] = box.foldY(store.y[k]);
-  }
+}
+
+void MortonCellList::rankCells() {
+  // The table covers some rows of cells above the pile's present top, so that the pile's
+  // surface moving up and down does not redo it at every rebuild.
+  rankNx_ = nx_;
+  rankNy_ = ny_;
+  rankNz_ = nz_ + nz_ / 4 + 1;
+  const std::size_t cells = static_cast<std::size_t>(rankNx_) * rankNy_ * rankNz_;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> code(cells);
+  for (int cz = 0; cz < rankNz_; ++cz)
+    for (int cy = 0; cy < rankNy_; ++cy)
+      for (int cx = 0; cx < rankNx_; ++cx) {
+        const std::size_t c = linear(cx, cy, cz);
+        code[c] = {mortonCode(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy),
+                              static_cast<std::uint32_t>(cz)),
+                   static_cast<std::uint32_t>(c)};
+      }
+  std::sort(code.begin(), code.end());
+  rank_.resize(cells);
+  for (std::size_t r = 0; r < cells; ++r)
+    rank_[code[r].second] = static_cast<std::uint32_t>(r);
 }
 
 void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double minCell) {
@@ -89,31 +121,46 @@ void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double mi
 void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
   setGeometry(store, box, minCell);
   const std::size_t n = store.size();
-  // Sorted by (Morton code of the cell, id): ties broken by the persistent id, so the order
-  // never depends on the previous slot order. The id (order-preserving as unsigned) and the
-  // slot ride in the second word, so the sort moves plain pairs.
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> key(n);
-  std::vector<std::uint32_t> cellOfSlot(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    int cx, cy, cz;
-    cellOf(store.x[k], store.y[k], store.z[k], cx, cy, cz);
-    cellOfSlot[k] = static_cast<std::uint32_t>(linear(cx, cy, cz));
-    const std::uint64_t id = static_cast<std::uint32_t>(store.id[k]) ^ 0x80000000u;
-    key[k] = {mortonCode(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy),
-                         static_cast<std::uint32_t>(cz)),
-              id << 32 | k};
+  // The row-major index of a cell does not depend on nz, so a rank table for more rows of
+  // cells than the pile needs ranks its cells correctly.
+  if (nx_ != rankNx_ || ny_ != rankNy_ || nz_ > rankNz_)
+    rankCells();
+  cellOfSlot_.resize(n);
+#pragma omp parallel
+  {
+    const IndexRange share = threadShare(static_cast<std::ptrdiff_t>(n));
+    for (std::ptrdiff_t k = share.begin; k < share.end; ++k) {
+      int cx, cy, cz;
+      cellOf(store.x[k], store.y[k], store.z[k], cx, cy, cz);
+      cellOfSlot_[k] = static_cast<std::uint32_t>(linear(cx, cy, cz));
+    }
   }
-  std::sort(key.begin(), key.end());
+  // Sorted by (Morton code of the cell, id): a counting sort on the cells' Morton ranks, then
+  // each cell's few spheres by id, so the order never depends on the previous slot order.
+  std::vector<std::uint32_t>& start = rankStart_;
+  start.assign(rank_.size() + 1, 0);
+  for (std::size_t k = 0; k < n; ++k)
+    ++start[rank_[cellOfSlot_[k]] + 1];
+  for (std::size_t r = 0; r + 1 < start.size(); ++r)
+    start[r + 1] += start[r];
   order_.resize(n);
   for (std::size_t k = 0; k < n; ++k)
-    order_[k] = static_cast<std::uint32_t>(key[k].second & 0xffffffffu);
+    order_[start[rank_[cellOfSlot_[k]]]++] = static_cast<std::uint32_t>(k);
+  const auto byId = [&](std::uint32_t a, std::uint32_t b) { return store.id[a] < store.id[b]; };
+  for (std::size_t begin = 0, end; begin < n; begin = end) {
+    const std::uint32_t cell = cellOfSlot_[order_[begin]];
+    for (end = begin + 1; end < n && cellOfSlot_[order_[end]] == cell; ++end) {
+    }
+    if (end - begin > 1)
+      std::sort(order_.begin() + begin, order_.begin() + end, byId);
+  }
   store.permute(order_);
 
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_ * nz_;
   first_.assign(cells, 0);
   count_.assign(cells, 0);
   for (std::size_t k = n; k-- > 0;) {
-    const std::size_t c = cellOfSlot[order_[k]];
+    const std::size_t c = cellOfSlot_[order_[k]];
     first_[c] = static_cast<std::uint32_t>(k);
     ++count_[c];
   }

@@ -36,7 +36,9 @@ public:
   void cellOf(double x, double y, double z, int& cx, int& cy, int& cz) const;
   // The permutation of the last sort: new slot k held old slot order()[k].
   const std::vector<std::uint32_t>& order() const { return order_; }
-  std::size_t bytes() const { return heapBytes(first_, count_, order_, slots_); }
+  std::size_t bytes() const {
+    return heapBytes(first_, count_, order_, slots_, rank_, rankStart_, cellOfSlot_);
+  }
 
   static std::uint64_t mortonCode(std::uint32_t cx, std::uint32_t cy, std::uint32_t cz);
 
@@ -53,6 +55,11 @@ private:
   std::vector<std::uint32_t> first_, count_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> slots_; // identity after sortAndBin
+  // Morton rank of each row-major cell of an nx x ny x rankNz_ grid (rankNz_ >= nz_), and the
+  // sort's scratch, kept between rebuilds.
+  std::vector<std::uint32_t> rank_, rankStart_, cellOfSlot_;
+  int rankNx_ = 0, rankNy_ = 0, rankNz_ = 0;
+  void rankCells();
   void setGeometry(ParticleStore& store, const PeriodicBox& box, double minCell);
 };
 

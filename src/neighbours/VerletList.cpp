@@ -101,38 +101,67 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
     }
   }
 
-  // Canonical (i, j) order: a counting sort on i (serial: two light passes over the pairs),
-  // then each i's few partners sorted by j (in parallel). The result is a function of the pair
-  // set alone, whatever the thread count.
+  // Canonical (i, j) order: a counting sort on i, then each i's few partners sorted by j. Each
+  // thread counts the pairs of some of the found parts by first member; the counts give each
+  // (first member, part) its run of the list, and the parts' pairs are written there. The j sort
+  // makes the result a function of the pair set alone, whatever the thread count.
   std::vector<std::uint32_t>& begin = firstBegin; // kept: the history carry looks pairs up by it
-  std::vector<std::uint32_t>& cursor = scratch_.cursor;
+  auto& counts = scratch_.counts;
+  const std::size_t parts = found.size();
+  counts.resize(parts);
   begin.assign(n + 1, 0u);
-  for (const auto& part : found)
-    for (std::size_t q = 0; q < part.size(); q += 2)
-      ++begin[part[q] + 1];
-  for (std::size_t a = 0; a < n; ++a)
-    begin[a + 1] += begin[a];
-  cursor.assign(begin.begin(), begin.end() - 1);
-  i.resize(begin[n]);
-  j.resize(begin[n]);
-  for (const auto& part : found)
-    for (std::size_t q = 0; q < part.size(); q += 2) {
-      const std::uint32_t k = cursor[part[q]]++;
-      i[k] = part[q];
-      j[k] = part[q + 1];
+#pragma omp parallel
+  {
+    const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
+    for (std::size_t p = me; p < parts; p += team) {
+      counts[p].assign(n, 0u);
+      const auto& part = found[p];
+      for (std::size_t q = 0; q < part.size(); q += 2)
+        ++counts[p][part[q]];
     }
-#pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a)
-    std::sort(j.begin() + begin[a], j.begin() + begin[a + 1]);
+#pragma omp barrier
+    // Each part's count becomes its offset inside the run of its first member.
+    const IndexRange slots = threadShare(static_cast<std::ptrdiff_t>(n), 1);
+    for (std::ptrdiff_t a = slots.begin; a < slots.end; ++a) {
+      std::uint32_t sum = 0;
+      for (std::size_t p = 0; p < parts; ++p) {
+        const std::uint32_t c = counts[p][a];
+        counts[p][a] = sum;
+        sum += c;
+      }
+      begin[a + 1] = sum;
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t a = 0; a < n; ++a)
+        begin[a + 1] += begin[a];
+      i.resize(begin[n]);
+      j.resize(begin[n]);
+    }
+    for (std::size_t p = me; p < parts; p += team) {
+      const auto& part = found[p];
+      auto& offset = counts[p];
+      for (std::size_t q = 0; q < part.size(); q += 2) {
+        const std::uint32_t a = part[q];
+        const std::uint32_t k = begin[a] + offset[a]++;
+        i[k] = a;
+        j[k] = part[q + 1];
+      }
+    }
+#pragma omp barrier
+    for (std::ptrdiff_t a = slots.begin; a < slots.end; ++a)
+      std::sort(j.begin() + begin[a], j.begin() + begin[a + 1]);
+  }
 
   blockSlots = blockSlotsFor(n);
   indexBlocks(n);
 }
 
 std::size_t VerletList::bytes() const {
-  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, firstBegin, scratch_.cursor,
-                   scratch_.fill) +
-         heapBytes(scratch_.found);
+  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, firstBegin, scratch_.fill) +
+         heapBytes(scratch_.found) + heapBytes(scratch_.counts);
 }
 
 std::size_t VerletList::blockSlotsFor(std::size_t n) {
@@ -177,25 +206,45 @@ void VerletList::indexBlocks(std::size_t n) {
   // Blocks: the pairs whose first member lies in one run of block slots, contiguous in
   // canonical order. Slots are Morton-ordered, so a block is a compact blob of the pile.
   const std::size_t blocks = (n + block - 1) / block;
-  blockPairBegin.assign(blocks + 1, 0);
-  for (std::size_t k = 0; k < pairs; ++k)
-    ++blockPairBegin[(i[k] >> shift) + 1];
-  for (std::size_t b = 0; b < blocks; ++b)
-    blockPairBegin[b + 1] += blockPairBegin[b];
+  blockPairBegin.resize(blocks + 1);
+  for (std::size_t b = 0; b <= blocks; ++b)
+    blockPairBegin[b] = firstBegin[std::min(b * block, n)];
 
-  // Pairs reaching into another block, by the block of their second member, ascending.
+  // Pairs reaching into another block, by the block of their second member, ascending: each
+  // thread counts its static share of the list by destination block, and the counts, taken in
+  // thread order, give each share its place among a block's incoming pairs.
+  std::vector<std::uint32_t>& place = scratch_.fill;
   crossBegin.assign(blocks + 1, 0);
-  for (std::size_t k = 0; k < pairs; ++k)
-    if (i[k] >> shift != j[k] >> shift)
-      ++crossBegin[(j[k] >> shift) + 1];
-  for (std::size_t b = 0; b < blocks; ++b)
-    crossBegin[b + 1] += crossBegin[b];
-  crossPairs.resize(crossBegin[blocks]);
-  std::vector<std::uint32_t>& fill = scratch_.fill;
-  fill.assign(crossBegin.begin(), crossBegin.end() - 1);
-  for (std::size_t k = 0; k < pairs; ++k)
-    if (i[k] >> shift != j[k] >> shift)
-      crossPairs[fill[j[k] >> shift]++] = static_cast<std::uint32_t>(k);
+#pragma omp parallel
+  {
+    const IndexRange share = threadShare(static_cast<std::ptrdiff_t>(pairs), 1);
+    const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
+#pragma omp single
+    place.assign(team * blocks, 0u);
+    std::uint32_t* mine = place.data() + me * blocks;
+    for (std::ptrdiff_t k = share.begin; k < share.end; ++k)
+      if (i[k] >> shift != j[k] >> shift)
+        ++mine[j[k] >> shift];
+#pragma omp barrier
+#pragma omp single
+    {
+      std::uint32_t offset = 0;
+      for (std::size_t b = 0; b < blocks; ++b) {
+        crossBegin[b] = offset;
+        for (std::size_t t = 0; t < team; ++t) {
+          const std::uint32_t c = place[t * blocks + b];
+          place[t * blocks + b] = offset;
+          offset += c;
+        }
+      }
+      crossBegin[blocks] = offset;
+      crossPairs.resize(offset);
+    }
+    for (std::ptrdiff_t k = share.begin; k < share.end; ++k)
+      if (i[k] >> shift != j[k] >> shift)
+        crossPairs[mine[j[k] >> shift]++] = static_cast<std::uint32_t>(k);
+  }
 }
 
 } // namespace chute

@@ -53,7 +53,8 @@ private:
   // few dozen candidates of a cell.
   struct BuildScratch {
     std::vector<std::vector<std::uint32_t>> found; // per thread: (i, j) pairs, i < j
-    std::vector<std::uint32_t> cursor, fill;
+    std::vector<std::vector<std::uint32_t>> counts; // per found part: pairs by first member
+    std::vector<std::uint32_t> fill;
   } scratch_;
 };
 

@@ -2,8 +2,12 @@
 #include "particles/ParticleStore.hpp"
 
 #include <algorithm>
+#include <iterator>
+
+#include <omp.h>
 
 #include "model/Units.hpp"
+#include "parallel/ThreadShare.hpp"
 
 namespace chute {
 
@@ -40,13 +44,25 @@ void ParticleStore::add(std::int32_t pid, ParticleType t, double px, double py, 
 }
 
 void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
-  AlignedVector<double> scratch;
-  for (auto* c : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &invMass})
-    applyOrder(*c, order, scratch);
-  AlignedVector<std::int32_t> si;
-  applyOrder(id, order, si);
-  std::vector<ParticleType> st;
-  applyOrder(type, order, st);
+  // The 18 columns are independent gathers, shared out among the threads whole.
+  AlignedVector<double>* const columns[] = {&x,  &y,  &z,  &vx, &vy, &vz, &wx, &wy,
+                                            &wz, &fx, &fy, &fz, &tx, &ty, &tz, &invMass};
+  constexpr std::ptrdiff_t kColumns = std::size(columns);
+#pragma omp parallel
+  {
+    AlignedVector<double> scratch;
+    const IndexRange share = threadShare(kColumns + 2, 1);
+    for (std::ptrdiff_t c = share.begin; c < share.end; ++c)
+      if (c < kColumns) {
+        applyOrder(*columns[c], order, scratch);
+      } else if (c == kColumns) {
+        AlignedVector<std::int32_t> si;
+        applyOrder(id, order, si);
+      } else {
+        std::vector<ParticleType> st;
+        applyOrder(type, order, st);
+      }
+  }
 }
 
 } // namespace chute
