@@ -48,11 +48,25 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
 #pragma omp single
     found.resize(static_cast<std::size_t>(omp_get_num_threads()));
     auto& out = found[static_cast<std::size_t>(omp_get_thread_num())];
-    out.clear();
+    std::size_t used = 0; // entries of out written; out is sized ahead, so writes need no checks
     // The candidates of one cell: its own particles first, then those of its 13 forward
-    // neighbours, copied contiguously so that the distance test is one SIMD loop.
+    // neighbours, copied contiguously so that the distance test is one SIMD loop. The buffers
+    // only grow (their capacity checks were a sixth of the build when filled by push_back).
     std::vector<std::uint32_t> slot, hit;
     AlignedVector<double> cx_, cy_, cz_, cim;
+    std::size_t count = 0;
+    const auto take = [&](std::uint32_t m0, std::uint32_t m1) {
+      if (count + (m1 - m0) > slot.size()) {
+        const std::size_t grown = 2 * (count + (m1 - m0));
+        slot.resize(grown), hit.resize(grown);
+        cx_.resize(grown), cy_.resize(grown), cz_.resize(grown), cim.resize(grown);
+      }
+      for (std::uint32_t m = m0; m < m1; ++m, ++count) {
+        const std::uint32_t b = cells.slot(m);
+        slot[count] = b;
+        cx_[count] = x[b], cy_[count] = y[b], cz_[count] = z[b], cim[count] = im[b];
+      }
+    };
     std::ptrdiff_t row = 0;
     while (rows.claim(row)) {
       const int cz = static_cast<int>(row / ny), cy = static_cast<int>(row % ny);
@@ -60,28 +74,22 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
         const std::uint32_t m0 = cells.begin(cx, cy, cz), m1 = cells.end(cx, cy, cz);
         if (m0 == m1)
           continue;
-        slot.clear();
-        for (std::uint32_t m = m0; m < m1; ++m)
-          slot.push_back(cells.slot(m));
+        count = 0;
+        take(m0, m1);
         for (const Offset& o : kHalfStencil) {
           const int zz = cz + o.dz;
           if (zz >= nz)
             continue;
           const int yy = wrapCell(cy + o.dy, ny), xx = wrapCell(cx + o.dx, nx);
-          const std::uint32_t q0 = cells.begin(xx, yy, zz), q1 = cells.end(xx, yy, zz);
-          for (std::uint32_t m = q0; m < q1; ++m)
-            slot.push_back(cells.slot(m));
-        }
-        const std::size_t count = slot.size();
-        cx_.resize(count), cy_.resize(count), cz_.resize(count), cim.resize(count);
-        hit.resize(count);
-        for (std::size_t q = 0; q < count; ++q) {
-          const std::uint32_t b = slot[q];
-          cx_[q] = x[b], cy_[q] = y[b], cz_[q] = z[b], cim[q] = im[b];
+          take(cells.begin(xx, yy, zz), cells.end(xx, yy, zz));
         }
         const double *px = cx_.data(), *py = cy_.data(), *pz = cz_.data(), *pm = cim.data();
         std::uint32_t* h = hit.data();
-        for (std::size_t p = 0; p < m1 - m0; ++p) {
+        const std::size_t own = m1 - m0;
+        // Room for every pair this cell can add, so the writes below need no checks.
+        if (used + 2 * own * count > out.size())
+          out.resize(2 * (used + 2 * own * count));
+        for (std::size_t p = 0; p < own; ++p) {
           const double ax = px[p], ay = py[p], az = pz[p];
           const bool aBed = pm[p] == 0.0;
 #pragma omp simd
@@ -91,14 +99,18 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
             h[q] = ddx * ddx + ddy * ddy + ddz * ddz < cut2 && !(aBed && pm[q] == 0.0);
           }
           const std::uint32_t a = slot[p];
+          std::uint32_t* w = out.data() + used;
           for (std::size_t q = p + 1; q < count; ++q)
             if (h[q]) {
-              out.push_back(std::min(a, slot[q]));
-              out.push_back(std::max(a, slot[q]));
+              w[0] = std::min(a, slot[q]);
+              w[1] = std::max(a, slot[q]);
+              w += 2;
             }
+          used = static_cast<std::size_t>(w - out.data());
         }
       }
     }
+    out.resize(used);
   }
 
   // Canonical (i, j) order: a counting sort on i, then each i's few partners sorted by j. Each
