@@ -3,11 +3,12 @@
 
 #include <algorithm>
 #include <array>
-#include <tuple>
+#include <cmath>
 #include <map>
 #include <numeric>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include "BruteForceReference.hpp"
 #include "TestSystems.hpp"
@@ -190,10 +191,11 @@ TEST(NeighbourList, MortonCodeInterleavesBits) {
 // order), whose height grows and shrinks between sorts (so the cell grid changes).
 TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) {
   const double cutoff = 1.1;
-  const PeriodicBox box{6.9, 5.6};
   std::mt19937 rng(11);
   MortonCellList cells;
-  for (const double height : {4.0, 19.0, 2.5, 7.0}) {
+  for (const auto& [box, height] : std::vector<std::pair<PeriodicBox, double>>{
+           {{6.9, 5.6}, 4.0}, {{6.9, 5.6}, 19.0}, {{6.9, 5.6}, 2.5}, {{8.9, 5.6}, 2.5},
+           {{8.9, 4.4}, 7.0}}) {
     ParticleStore gas;
     std::vector<int> ids(600);
     std::iota(ids.begin(), ids.end(), -300);
@@ -229,6 +231,24 @@ TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) {
       shared += k > 0 && std::get<0>(expected[k - 1]) == code;
     }
     EXPECT_GT(shared, 100u) << "too few cells hold several spheres to test the order by id";
+  }
+}
+
+// A position that is not a number anywhere in the store, in any coordinate, is a blow-up.
+TEST(NeighbourList, ANonFinitePositionAnywhereIsABlowUp) {
+  const PeriodicBox box{6.9, 5.6};
+  for (int coordinate = 0; coordinate < 3; ++coordinate) {
+    ParticleStore gas;
+    for (int k = 0; k < 300; ++k)
+      gas.add(k, ParticleType::Mobile, 0.02 * k, 0.015 * k, 0.01 * k);
+    (coordinate == 0 ? gas.x : coordinate == 1 ? gas.y : gas.z)[157] = std::nan("");
+    MortonCellList cells;
+    try {
+      cells.sortAndBin(gas, box, 1.1);
+      ADD_FAILURE() << "a NaN in coordinate " << coordinate << " was not caught";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "simulation blew up: a particle position is not finite");
+    }
   }
 }
 

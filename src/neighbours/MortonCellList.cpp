@@ -69,15 +69,19 @@ void MortonCellList::setGeometry(ParticleStore& store, const PeriodicBox& box, d
     throw std::runtime_error("simulation blew up: a particle position is not finite");
   zlo_ = zmin;
   const double height = zmax - zmin;
-  if (height / wz_ > 1.0e7)
+  // Morton codes hold 21 bits per direction, and the cell tables grow with the span: a pile
+  // needing more than 2e6 layers of cells, or 64 cells per sphere, has blown apart.
+  const double layers = height / wz_;
+  if (layers > 2.0e6 || layers * nx_ * ny_ > 64.0 * static_cast<double>(n) + 1048576.0)
     throw std::runtime_error(
         fmt::format("simulation blew up: particles span {:.3g} d in z", height));
-  nz_ = static_cast<int>(height / wz_) + 1;
+  nz_ = static_cast<int>(layers) + 1;
 }
 
 void MortonCellList::rankCells() {
   // The table covers some rows of cells above the pile's present top, so that the pile's
-  // surface moving up and down does not redo it at every rebuild.
+  // surface moving up and down does not redo it at every rebuild (it is redone when the pile
+  // needs less than half of it, so one sphere thrown high does not leave it large).
   rankNx_ = nx_;
   rankNy_ = ny_;
   rankNz_ = nz_ + nz_ / 4 + 1;
@@ -123,7 +127,7 @@ void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, do
   const std::size_t n = store.size();
   // The row-major index of a cell does not depend on nz, so a rank table for more rows of
   // cells than the pile needs ranks its cells correctly.
-  if (nx_ != rankNx_ || ny_ != rankNy_ || nz_ > rankNz_)
+  if (nx_ != rankNx_ || ny_ != rankNy_ || nz_ > rankNz_ || 2 * nz_ < rankNz_)
     rankCells();
   cellOfSlot_.resize(n);
 #pragma omp parallel
@@ -146,7 +150,9 @@ void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, do
   order_.resize(n);
   for (std::size_t k = 0; k < n; ++k)
     order_[start[rank_[cellOfSlot_[k]]]++] = static_cast<std::uint32_t>(k);
-  const auto byId = [&](std::uint32_t a, std::uint32_t b) { return store.id[a] < store.id[b]; };
+  const auto byId = [&](std::uint32_t a, std::uint32_t b) {
+    return store.id[a] != store.id[b] ? store.id[a] < store.id[b] : a < b;
+  };
   for (std::size_t begin = 0, end; begin < n; begin = end) {
     const std::uint32_t cell = cellOfSlot_[order_[begin]];
     for (end = begin + 1; end < n && cellOfSlot_[order_[end]] == cell; ++end) {

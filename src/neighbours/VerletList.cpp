@@ -50,8 +50,9 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
     auto& out = found[static_cast<std::size_t>(omp_get_thread_num())];
     std::size_t used = 0; // entries of out written; out is sized ahead, so writes need no checks
     // The candidates of one cell: its own particles first, then those of its 13 forward
-    // neighbours, copied contiguously so that the distance test is one SIMD loop. The buffers
-    // only grow (their capacity checks were a sixth of the build when filled by push_back).
+    // neighbours, copied contiguously so that the distance test is one SIMD loop. Within a build
+    // the buffers only grow (their capacity checks were a sixth of the build when filled by
+    // push_back).
     std::vector<std::uint32_t> slot, hit;
     AlignedVector<double> cx_, cy_, cz_, cim;
     std::size_t count = 0;
@@ -172,7 +173,7 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
 }
 
 std::size_t VerletList::bytes() const {
-  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, firstBegin, scratch_.fill) +
+  return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, firstBegin, scratch_.crossPlace) +
          heapBytes(scratch_.found) + heapBytes(scratch_.counts);
 }
 
@@ -225,7 +226,7 @@ void VerletList::indexBlocks(std::size_t n) {
   // Pairs reaching into another block, by the block of their second member, ascending: each
   // thread counts its static share of the list by destination block, and the counts, taken in
   // thread order, give each share its place among a block's incoming pairs.
-  std::vector<std::uint32_t>& place = scratch_.fill;
+  std::vector<std::uint32_t>& place = scratch_.crossPlace;
   crossBegin.assign(blocks + 1, 0);
 #pragma omp parallel
   {

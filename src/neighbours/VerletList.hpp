@@ -54,7 +54,8 @@ private:
   struct BuildScratch {
     std::vector<std::vector<std::uint32_t>> found; // per thread: (i, j) pairs, i < j
     std::vector<std::vector<std::uint32_t>> counts; // per found part: pairs by first member
-    std::vector<std::uint32_t> fill;
+    // indexBlocks: per thread and destination block, where the thread's next cross pair goes
+    std::vector<std::uint32_t> crossPlace;
   } scratch_;
 };
 
