@@ -248,6 +248,7 @@ CrossCheck crossCheck(const std::string& label, SimulationParams p, const Partic
   o.thermoEvery = kSteps;
   o.dumpFile = "final.dump";
   o.dumpEvery = kDumpEvery;
+  o.floorZ = sim.floorZ();
   {
     std::ofstream deck(dir / "in.chute");
     deck << lammpsDeck(deckParams, o);

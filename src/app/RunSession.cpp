@@ -316,6 +316,7 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
   deck.dataFile = "final.data";
   deck.steps = 10000;
   deck.thermoEvery = 1000;
+  deck.floorZ = sim.floorZ();
   writeFileAtomically((out / "in.lammps").string(),
                       [&](std::ostream& o) { o << lammpsDeck(sim.params(), deck); });
 

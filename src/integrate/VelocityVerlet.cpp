@@ -13,7 +13,8 @@ namespace {
 // Drift = true also moves the spheres, in the same pass over the columns, and returns whether
 // one ended up further than watch allows from its reference position.
 template <bool Drift>
-bool kick(ParticleStore& s, double dt, const DriftWatch* watch = nullptr) {
+bool kick(ParticleStore& s, double dt, const DriftWatch* watch = nullptr,
+          double floorZ = 0.0) {
   const double dtf = 0.5 * dt;
   const double rot = dtf * kMass / kInertia; // invMass * m / I = 1/I for mobile, 0 for bed
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
@@ -47,6 +48,11 @@ bool kick(ParticleStore& s, double dt, const DriftWatch* watch = nullptr) {
         x[k] += dt * vx[k];
         y[k] += dt * vy[k];
         z[k] += dt * vz[k];
+        // Selects, not a branch: spheres are never below the floor but when one slipped
+        // through the bed, and then the others' values pass through unchanged.
+        const bool below = z[k] < floorZ;
+        z[k] = below ? 2.0 * floorZ - z[k] : z[k];
+        vz[k] = below ? -vz[k] : vz[k];
         const double dx = x[k] - x0[k], dy = y[k] - y0[k], dz = z[k] - z0[k];
         moved = std::max(moved, dx * dx + dy * dy + dz * dz > limit2 ? 1 : 0);
       }
@@ -58,8 +64,8 @@ bool kick(ParticleStore& s, double dt, const DriftWatch* watch = nullptr) {
 }
 } // namespace
 
-bool verletFirstHalf(ParticleStore& s, double dt, const DriftWatch& watch) {
-  return kick<true>(s, dt, &watch);
+bool verletFirstHalf(ParticleStore& s, double dt, const DriftWatch& watch, double floorZ) {
+  return kick<true>(s, dt, &watch, floorZ);
 }
 
 void verletSecondHalf(ParticleStore& s, double dt) { kick<false>(s, dt); }

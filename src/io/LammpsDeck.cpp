@@ -1,6 +1,8 @@
 // Generation of the LAMMPS deck text.
 #include "io/LammpsDeck.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 namespace chute {
@@ -32,6 +34,8 @@ std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
   add(fmt::format("timestep {:.17g}", p.dt));
   add("fix integrate mobile nve/sphere");
   add("fix freezebed bed freeze");
+  if (std::isfinite(o.floorZ))
+    add(fmt::format("fix floor mobile wall/reflect zlo {:.17g}", o.floorZ));
   add(fmt::format("fix grav mobile gravity {:.17g} chute {:.17g}", p.gravity, p.thetaDeg));
   if (p.globalDamping > 0) {
     add("# chute also damps spins at the same rate; LAMMPS's fix viscous damps translation only.");

@@ -1,6 +1,7 @@
 // A LAMMPS input deck (pair gran/hertz/history or gran/hooke/history) equivalent to a chute run.
 #pragma once
 
+#include <limits>
 #include <string>
 
 #include "sim/SimulationParams.hpp"
@@ -13,6 +14,9 @@ struct DeckOptions {
   long long thermoEvery = 1000;
   std::string dumpFile; // empty: no dump; else id type x y z v omega f, sorted by id, %.17g
   long long dumpEvery = 0;   // 0: dump only at the end
+  // The plate under the bed (Simulation::floorZ): fix wall/reflect for the mobile spheres' centres;
+  // -inf (no bed) writes none.
+  double floorZ = -std::numeric_limits<double>::infinity();
 };
 
 // LAMMPS's Hertz prefactor is sqrt(delta R_i R_j/(R_i+R_j)) = sqrt(delta)/2 at d = 1, where

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "integrate/VelocityVerlet.hpp"
@@ -15,6 +16,7 @@ Simulation::Simulation(SimulationParams params, ParticleStore particles)
     : params_(params), law_(ContactLaw::from(params.contact, params.dt)),
       store_(std::move(particles)) {
   setTheta(params_.thetaDeg);
+  floorZ_ = floorOf(store_);
   for (std::size_t k = 0; k < store_.size(); ++k)
     if (!store_.isMobile(k)) {
       store_.vx[k] = store_.vy[k] = store_.vz[k] = 0.0;
@@ -29,6 +31,7 @@ Simulation::Simulation(SimulationParams params, SimulationState state)
       history_(std::move(state.history)), x0_(std::move(state.x0)), y0_(std::move(state.y0)),
       z0_(std::move(state.z0)), step_(state.step), rebuilds_(state.rebuilds) {
   setTheta(state.thetaDeg);
+  floorZ_ = floorOf(store_);
   params_.globalDamping = state.globalDamping;
   // The order is a function of the pair set, so this gives back the exporting run's order.
   const std::vector<std::uint32_t> from = list_.arrangeInBlocks(store_.size());
@@ -51,6 +54,18 @@ SimulationState Simulation::exportState() const {
   s.thetaDeg = params_.thetaDeg;
   s.globalDamping = params_.globalDamping;
   return s;
+}
+
+double Simulation::floorOf(const ParticleStore& store) {
+  // The bed never moves, so this is the same for a run and for its resumed continuation.
+  double lowest = -std::numeric_limits<double>::infinity();
+  bool bed = false;
+  for (std::size_t k = 0; k < store.size(); ++k)
+    if (!store.isMobile(k)) {
+      lowest = bed ? std::min(lowest, store.z[k]) : store.z[k];
+      bed = true;
+    }
+  return lowest;
 }
 
 void Simulation::setTheta(double thetaDeg) {
@@ -109,7 +124,7 @@ void Simulation::step() {
   // The drift reports in the same pass whether a sphere moved more than half the skin since the
   // last rebuild (a max-reduction of a flag: exact, the same decision for any thread count).
   const DriftWatch watch{x0_.data(), y0_.data(), z0_.data(), 0.25 * params_.skin * params_.skin};
-  if (verletFirstHalf(store_, params_.dt, watch))
+  if (verletFirstHalf(store_, params_.dt, watch, floorZ_))
     rebuild();
   computeForces(law_);
   verletSecondHalf(store_, params_.dt);

@@ -50,6 +50,8 @@ public:
   std::int64_t stepCount() const { return step_; }
   double time() const { return static_cast<double>(step_) * params_.dt; }
   std::int64_t rebuildCount() const { return rebuilds_; }
+  // Mobile spheres' centres are kept above this plane under the bed (verletFirstHalf).
+  double floorZ() const { return floorZ_; }
 
   // Forces a rebuild now (after the state was edited from outside) and recomputes forces.
   // Edits may change values but not the slot order; reorder with permute().
@@ -60,11 +62,14 @@ public:
 
 private:
   void rebuild();
+  // The floor under the rough bed: the lowest bed centre (none without a bed).
+  static double floorOf(const ParticleStore& store);
   void computeForces(const ContactLaw& law);
 
   SimulationParams params_;
   ContactLaw law_;
   double gx_ = 0, gz_ = 0;
+  double floorZ_ = 0; // see floorOf
   ParticleStore store_;
   MortonCellList cells_;
   VerletList list_;
