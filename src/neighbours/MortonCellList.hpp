@@ -32,6 +32,9 @@ public:
     const std::size_t c = linear(cx, cy, cz);
     return first_[c] + count_[c];
   }
+  // The same by row-major cell index, cx + nx (cy + ny cz).
+  std::uint32_t beginAt(std::size_t c) const { return first_[c]; }
+  std::uint32_t endAt(std::size_t c) const { return first_[c] + count_[c]; }
   std::uint32_t slot(std::uint32_t m) const { return slots_[m]; }
   void cellOf(double x, double y, double z, int& cx, int& cy, int& cz) const;
   // The permutation of the last sort: new slot k held old slot order()[k].

@@ -71,19 +71,25 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
     std::ptrdiff_t row = 0;
     while (rows.claim(row)) {
       const int cz = static_cast<int>(row / ny), cy = static_cast<int>(row % ny);
+      // The row-major start of each stencil offset's row of cells (-1 above the top), once per
+      // row rather than per cell.
+      std::ptrdiff_t rowOf[13];
+      for (int o = 0; o < 13; ++o) {
+        const int zz = cz + kHalfStencil[o].dz, yy = wrapCell(cy + kHalfStencil[o].dy, ny);
+        rowOf[o] = zz >= nz ? -1 : std::ptrdiff_t{nx} * (yy + std::ptrdiff_t{ny} * zz);
+      }
+      const std::ptrdiff_t ownRow = static_cast<std::ptrdiff_t>(row) * nx;
       for (int cx = 0; cx < nx; ++cx) {
-        const std::uint32_t m0 = cells.begin(cx, cy, cz), m1 = cells.end(cx, cy, cz);
+        const std::uint32_t m0 = cells.beginAt(ownRow + cx), m1 = cells.endAt(ownRow + cx);
         if (m0 == m1)
           continue;
         count = 0;
         take(m0, m1);
-        for (const Offset& o : kHalfStencil) {
-          const int zz = cz + o.dz;
-          if (zz >= nz)
-            continue;
-          const int yy = wrapCell(cy + o.dy, ny), xx = wrapCell(cx + o.dx, nx);
-          take(cells.begin(xx, yy, zz), cells.end(xx, yy, zz));
-        }
+        for (int o = 0; o < 13; ++o)
+          if (rowOf[o] >= 0) {
+            const std::size_t c = rowOf[o] + wrapCell(cx + kHalfStencil[o].dx, nx);
+            take(cells.beginAt(c), cells.endAt(c));
+          }
         const double *px = cx_.data(), *py = cy_.data(), *pz = cz_.data(), *pm = cim.data();
         std::uint32_t* h = hit.data();
         const std::size_t own = m1 - m0;
