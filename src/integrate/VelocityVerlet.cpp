@@ -11,10 +11,10 @@ namespace chute {
 
 namespace {
 // Drift = true also moves the spheres, in the same pass over the columns, and returns whether
-// one ended up further than watch allows from its reference position.
+// one ended up further than watch allows from its reference position; a sphere that drifts below
+// floorZ is reflected back above it (the plate under the bed). Without Drift both are unused.
 template <bool Drift>
-bool kick(ParticleStore& s, double dt, const DriftWatch* watch = nullptr,
-          double floorZ = 0.0) {
+bool kick(ParticleStore& s, double dt, const DriftWatch* watch, double floorZ) {
   const double dtf = 0.5 * dt;
   const double rot = dtf * kMass / kInertia; // invMass * m / I = 1/I for mobile, 0 for bed
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
@@ -68,6 +68,6 @@ bool verletFirstHalf(ParticleStore& s, double dt, const DriftWatch& watch, doubl
   return kick<true>(s, dt, &watch, floorZ);
 }
 
-void verletSecondHalf(ParticleStore& s, double dt) { kick<false>(s, dt); }
+void verletSecondHalf(ParticleStore& s, double dt) { kick<false>(s, dt, nullptr, 0.0); }
 
 } // namespace chute

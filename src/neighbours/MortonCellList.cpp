@@ -101,34 +101,8 @@ void MortonCellList::rankCells() {
     rank_[code[r].second] = static_cast<std::uint32_t>(r);
 }
 
-void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double minCell) {
-  setGeometry(store, box, minCell);
+void MortonCellList::assignCells(const ParticleStore& store) {
   const std::size_t n = store.size();
-  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_ * nz_;
-  std::vector<std::uint32_t> cellOfSlot(n);
-  count_.assign(cells, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    int cx, cy, cz;
-    cellOf(store.x[k], store.y[k], store.z[k], cx, cy, cz);
-    cellOfSlot[k] = static_cast<std::uint32_t>(linear(cx, cy, cz));
-    ++count_[cellOfSlot[k]];
-  }
-  first_.assign(cells, 0);
-  for (std::size_t c = 1; c < cells; ++c)
-    first_[c] = first_[c - 1] + count_[c - 1];
-  std::vector<std::uint32_t> fill(first_);
-  slots_.resize(n);
-  for (std::size_t k = 0; k < n; ++k)
-    slots_[fill[cellOfSlot[k]]++] = static_cast<std::uint32_t>(k);
-}
-
-void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
-  setGeometry(store, box, minCell);
-  const std::size_t n = store.size();
-  // The row-major index of a cell does not depend on nz, so a rank table for more rows of
-  // cells than the pile needs ranks its cells correctly.
-  if (nx_ != rankNx_ || ny_ != rankNy_ || nz_ > rankNz_ || 2 * nz_ < rankNz_)
-    rankCells();
   cellOfSlot_.resize(n);
 #pragma omp parallel
   {
@@ -139,6 +113,33 @@ void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, do
       cellOfSlot_[k] = static_cast<std::uint32_t>(linear(cx, cy, cz));
     }
   }
+}
+
+void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double minCell) {
+  setGeometry(store, box, minCell);
+  assignCells(store);
+  const std::size_t n = store.size();
+  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_ * nz_;
+  count_.assign(cells, 0);
+  for (std::size_t k = 0; k < n; ++k)
+    ++count_[cellOfSlot_[k]];
+  first_.assign(cells, 0);
+  for (std::size_t c = 1; c < cells; ++c)
+    first_[c] = first_[c - 1] + count_[c - 1];
+  std::vector<std::uint32_t> fill(first_);
+  slots_.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    slots_[fill[cellOfSlot_[k]]++] = static_cast<std::uint32_t>(k);
+}
+
+void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
+  setGeometry(store, box, minCell);
+  const std::size_t n = store.size();
+  // The row-major index of a cell does not depend on nz, so a rank table for more rows of
+  // cells than the pile needs ranks its cells correctly.
+  if (nx_ != rankNx_ || ny_ != rankNy_ || nz_ > rankNz_ || 2 * nz_ < rankNz_)
+    rankCells();
+  assignCells(store);
   // Sorted by (Morton code of the cell, id): a counting sort on the cells' Morton ranks, then
   // each cell's few spheres by id, so the order never depends on the previous slot order.
   std::vector<std::uint32_t>& start = rankStart_;

@@ -27,11 +27,8 @@ public:
   int ny() const { return ny_; }
   int nz() const { return nz_; }
   // The slots of cell (cx, cy, cz) are slot(m) for m in [begin, end).
-  std::uint32_t begin(int cx, int cy, int cz) const { return first_[linear(cx, cy, cz)]; }
-  std::uint32_t end(int cx, int cy, int cz) const {
-    const std::size_t c = linear(cx, cy, cz);
-    return first_[c] + count_[c];
-  }
+  std::uint32_t begin(int cx, int cy, int cz) const { return beginAt(linear(cx, cy, cz)); }
+  std::uint32_t end(int cx, int cy, int cz) const { return endAt(linear(cx, cy, cz)); }
   // The same by row-major cell index, cx + nx (cy + ny cz).
   std::uint32_t beginAt(std::size_t c) const { return first_[c]; }
   std::uint32_t endAt(std::size_t c) const { return first_[c] + count_[c]; }
@@ -59,10 +56,12 @@ private:
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> slots_; // identity after sortAndBin
   // Morton rank of each row-major cell of an nx x ny x rankNz_ grid (rankNz_ >= nz_), and the
-  // sort's scratch, kept between rebuilds.
+  // binning's scratch, kept between rebuilds.
   std::vector<std::uint32_t> rank_, rankStart_, cellOfSlot_;
   int rankNx_ = 0, rankNy_ = 0, rankNz_ = 0;
   void rankCells();
+  // The row-major cell of every slot into cellOfSlot_, in parallel.
+  void assignCells(const ParticleStore& store);
   void setGeometry(ParticleStore& store, const PeriodicBox& box, double minCell);
 };
 

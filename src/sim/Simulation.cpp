@@ -58,14 +58,12 @@ SimulationState Simulation::exportState() const {
 
 double Simulation::floorOf(const ParticleStore& store) {
   // The bed never moves, so this is the same for a run and for its resumed continuation.
-  double lowest = -std::numeric_limits<double>::infinity();
-  bool bed = false;
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  double lowest = kNone;
   for (std::size_t k = 0; k < store.size(); ++k)
-    if (!store.isMobile(k)) {
-      lowest = bed ? std::min(lowest, store.z[k]) : store.z[k];
-      bed = true;
-    }
-  return lowest;
+    if (!store.isMobile(k))
+      lowest = std::min(lowest, store.z[k]);
+  return lowest == kNone ? -kNone : lowest;
 }
 
 void Simulation::setTheta(double thetaDeg) {
