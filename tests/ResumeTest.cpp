@@ -167,3 +167,62 @@ TEST(Resume, ASweepKilledInTheMiddleOfAnAverageContinuesItBitForBit) {
   }
   EXPECT_GE(files, 10u);
 }
+
+// tools/carry-run.sh, which moves a sweep to another session without its dumps: stopped at a
+// checkpoint inside an average, saved, restored into a new folder and resumed, it ends with the
+// uninterrupted sweep's table, analysis files and final state.
+TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
+  const std::string sweep = "sweep --quick --quiet --no-plots --set n=500 --set lx=6 --set ly=6 "
+                            "--set sweep_angles=24 --set sweep_min_angle=24 "
+                            "--set checkpoint_every=0.5 --set average_time=6 "
+                            "--set steady_ke_drift=100 --set steady_phi_drift=1 --set stiff_point=false";
+  const fs::path whole = scratch("carrywhole");
+  ASSERT_EQ(run(sweep + " --out " + whole.string()), 0);
+
+  const fs::path cut = scratch("carrycut"), carry = scratch("carried"),
+                 restored = scratch("carryrestored");
+  ASSERT_EQ(startInBackground(sweep, cut, scratch("carrypid")), 0);
+  long samples = 0;
+  for (int k = 0; k < 6000 && samples <= 0; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    samples = samplesInAverage(cut / "checkpoint.chk");
+  }
+  ASSERT_GT(samples, 0) << "no checkpoint was taken inside the average";
+  const std::string tool = std::string("bash ") + CHUTE_SOURCE_DIR + "/tools/carry-run.sh ";
+  const auto sh = [](const std::string& cmd) {
+    const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_NE(sh(tool + "save " + cut.string() + " " + carry.string()), 0)
+      << "a running sweep is saved only with --stop";
+  ASSERT_EQ(sh(tool + "save --stop " + cut.string() + " " + carry.string()), 0);
+  const auto carried = samplesInAverage(carry / "checkpoint.chk");
+  ASSERT_GT(carried, 0);
+  ASSERT_LT(carried, 30) << "stopped after the average was done";
+  EXPECT_FALSE(fs::exists(carry / "dump.lammpstrj"));
+  EXPECT_FALSE(fs::exists(carry / "dump.contacts"));
+
+  fs::create_directories(restored);
+  EXPECT_NE(sh(tool + "restore " + carry.string() + " " + restored.string()), 0)
+      << "restore must not write into an existing folder";
+  fs::remove_all(restored);
+  ASSERT_EQ(sh(tool + "restore " + carry.string() + " " + restored.string()), 0);
+  ASSERT_EQ(run("resume --quiet --no-plots " + restored.string()), 0);
+  EXPECT_EQ(slurp(restored / "sweep.csv"), slurp(whole / "sweep.csv"));
+  EXPECT_EQ(slurp(restored / "final.data"), slurp(whole / "final.data"));
+  EXPECT_EQ(thermoWithoutRate(restored / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
+  const fs::path angle = "angle_24.00_flowing";
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(whole / angle)) {
+    EXPECT_TRUE(slurp(restored / angle / e.path().filename()) == slurp(e.path()))
+        << e.path().filename() << " differs from the uninterrupted sweep's";
+    ++files;
+  }
+  EXPECT_GE(files, 10u);
+
+  const fs::path foreign = scratch("carryforeign");
+  fs::create_directories(foreign);
+  std::ofstream(foreign / "notes.txt") << "keep me";
+  EXPECT_NE(sh(tool + "save " + whole.string() + " " + foreign.string()), 0);
+  EXPECT_EQ(slurp(foreign / "notes.txt"), "keep me") << "a folder not made by the tool is kept";
+}
