@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(CHUTE_NATIVE "Tune for this machine's CPU (-march=native); off keeps binaries portable" OFF)
+option(CHUTE_AVX512 "With CHUTE_NATIVE, let the compiler use AVX-512 too (off: AVX2 at most)" OFF)
 option(CHUTE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CHUTE_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 
@@ -36,6 +37,11 @@ add_library(chute_tuning INTERFACE)
 target_compile_options(chute_tuning INTERFACE $<$<CONFIG:Release>:-O3> -fno-math-errno -ffp-contract=off)
 if(CHUTE_NATIVE)
   target_compile_options(chute_tuning INTERFACE -march=native)
+  # On the AMD EPYC this is developed on, clang 14's AVX-512 code ran the protocol about 15% slower
+  # than its AVX2 code, with the same results bit for bit (README, Performance).
+  if(NOT CHUTE_AVX512)
+    target_compile_options(chute_tuning INTERFACE -mno-avx512f)
+  endif()
 endif()
 
 file(GLOB CHUTE_LIB_SOURCES CONFIGURE_DEPENDS
