@@ -252,6 +252,30 @@ TEST(NeighbourList, ANonFinitePositionAnywhereIsABlowUp) {
   }
 }
 
+// One sphere thrown far above a small pile: far below the 2e6 layers of the Morton range, but the
+// cell table would need more than 64 cells per sphere (+2^20), so it is a blow-up, not a table of
+// millions of empty cells; a span within the bound is binned as usual.
+TEST(NeighbourList, ASpanNeedingTooManyCellsPerSphereIsABlowUp) {
+  const PeriodicBox box{6.9, 5.6}; // 6 x 5 cells of 1.1 d: 30 a layer
+  const auto pileWithOneAt = [](double top) {
+    ParticleStore gas;
+    for (int k = 0; k < 300; ++k)
+      gas.add(k, ParticleType::Mobile, 0.02 * k, 0.015 * k, 0.01 * k);
+    gas.z[123] = top;
+    return gas;
+  };
+  // 64 * 300 + 2^20 = 1 067 776 cells, 35 592 layers of 30, a span of 39 152 d.
+  ParticleStore within = pileWithOneAt(3.0e4), beyond = pileWithOneAt(1.0e5);
+  MortonCellList cells;
+  EXPECT_NO_THROW(cells.sortAndBin(within, box, 1.1));
+  try {
+    cells.sortAndBin(beyond, box, 1.1);
+    ADD_FAILURE() << "a span of 1e5 d over 300 spheres was not caught";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "simulation blew up: particles span 1e+05 d in z");
+  }
+}
+
 TEST(NeighbourList, BlocksOwnTheirPairsInCanonicalOrderAndCrossPairsAreIndexed) {
   const Simulation& sim = test::densePile();
   const VerletList& l = sim.pairs();
