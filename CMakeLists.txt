@@ -39,9 +39,11 @@ if(CHUTE_NATIVE)
   target_compile_options(chute_tuning INTERFACE -march=native)
   # On the AMD EPYC this is developed on, clang 14's AVX-512 code ran the protocol about 15% slower
   # than its AVX2 code, with the same results bit for bit (README, Performance).
-  if(NOT CHUTE_AVX512)
+  if(NOT CHUTE_AVX512 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
     target_compile_options(chute_tuning INTERFACE -mno-avx512f)
   endif()
+elseif(CHUTE_AVX512)
+  message(WARNING "chute: CHUTE_AVX512 has an effect only with CHUTE_NATIVE=ON")
 endif()
 
 file(GLOB CHUTE_LIB_SOURCES CONFIGURE_DEPENDS

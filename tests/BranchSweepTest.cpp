@@ -222,6 +222,38 @@ TEST(BranchSweep, TheStiffPointRunsWithTheScaledStepAndStiffness) {
   EXPECT_FALSE(fs::exists(run / "checkpoint.chk"));
 }
 
+// A sweep killed in its stiff point before the stiff point's first checkpoint (here: its folder
+// exists and has no checkpoint) starts the stiff point again on resume and ends with the table
+// of a sweep that was never killed.
+TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointStartsAgainOnResume) {
+  const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
+                           "--set stiff_kn=5e6";
+  const fs::path whole = scratch("stiffwhole"), cut = scratch("stiffcut");
+  ASSERT_EQ(runChute(kTiny + fast + " --out " + whole.string()).exitCode, 0);
+
+  const fs::path pidFile = scratch("stiffpid");
+  ASSERT_EQ(std::system(("OMP_NUM_THREADS=2 " + std::string(CHUTE_BINARY) + " " + kTiny + fast +
+                         " --out " + cut.string() + " > /dev/null 2>&1 & echo $! > " +
+                         pidFile.string())
+                            .c_str()),
+            0);
+  const fs::path stiff = cut / "angle_22.00_stiff-running";
+  for (int k = 0; k < 30000 && !fs::exists(stiff); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0)
+      << "the sweep ended before it could be killed";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(fs::exists(stiff)) << "killed before the stiff point began";
+  fs::remove(stiff / "checkpoint.chk"); // as if killed before its first one
+
+  const Result r = runChute("resume --quiet --no-plots " + cut.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(tableRows(cut / "sweep.csv"), tableRows(whole / "sweep.csv"));
+  EXPECT_EQ(slurp(cut / "angle_22.00_stiff" / "row.json"),
+            slurp(whole / "angle_22.00_stiff" / "row.json"));
+  EXPECT_FALSE(fs::exists(stiff));
+}
+
 TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
   const fs::path run = scratch("pool");
   const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1";

@@ -264,15 +264,16 @@ TEST(NeighbourList, ASpanNeedingTooManyCellsPerSphereIsABlowUp) {
     gas.z[123] = top;
     return gas;
   };
-  // 64 * 300 + 2^20 = 1 067 776 cells, 35 592 layers of 30, a span of 39 152 d.
-  ParticleStore within = pileWithOneAt(3.0e4), beyond = pileWithOneAt(1.0e5);
+  // 64 * 300 + 2^20 = 1 067 776 cells, 35 592.5 layers of 30, a span of 39 152 d: 3.9e4 d
+  // (1 063 636 cells) is within only because of the 64 cells per sphere, 3.93e4 d is beyond.
+  ParticleStore within = pileWithOneAt(3.9e4), beyond = pileWithOneAt(3.93e4);
   MortonCellList cells;
   EXPECT_NO_THROW(cells.sortAndBin(within, box, 1.1));
   try {
     cells.sortAndBin(beyond, box, 1.1);
-    ADD_FAILURE() << "a span of 1e5 d over 300 spheres was not caught";
+    ADD_FAILURE() << "a span of 3.93e4 d over 300 spheres was not caught";
   } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "simulation blew up: particles span 1e+05 d in z");
+    EXPECT_STREQ(e.what(), "simulation blew up: particles span 3.93e+04 d in z");
   }
 }
 

@@ -189,16 +189,29 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   }
   ASSERT_GT(samples, 0) << "no checkpoint was taken inside the average";
   const std::string tool = std::string("bash ") + CHUTE_SOURCE_DIR + "/tools/carry-run.sh ";
-  const auto sh = [](const std::string& cmd) {
-    const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
+  const fs::path log = scratch("carrylog");
+  const auto sh = [&](const std::string& cmd) {
+    const int status = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   };
   EXPECT_NE(sh(tool + "save " + cut.string() + " " + carry.string()), 0)
       << "a running sweep is saved only with --stop";
-  ASSERT_EQ(sh(tool + "save --stop " + cut.string() + " " + carry.string()), 0);
+  std::int64_t stepBefore = -1;
+  for (int k = 0; k < 100 && stepBefore < 0; ++k) {
+    try {
+      stepBefore = chute::readCheckpoint((cut / "checkpoint.chk").string()).state.step;
+    } catch (const std::exception&) { // being replaced just now
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  ASSERT_EQ(sh(tool + "save --stop " + cut.string() + " " + carry.string()), 0) << slurp(log);
+  EXPECT_EQ(sh("flock -n " + (cut / ".chute.lock").string() + " true"), 0)
+      << "the sweep must be stopped";
   const auto carried = samplesInAverage(carry / "checkpoint.chk");
   ASSERT_GT(carried, 0);
   ASSERT_LT(carried, 30) << "stopped after the average was done";
+  EXPECT_GT(chute::readCheckpoint((carry / "checkpoint.chk").string()).state.step, stepBefore)
+      << "--stop waits for the next checkpoint";
   EXPECT_FALSE(fs::exists(carry / "dump.lammpstrj"));
   EXPECT_FALSE(fs::exists(carry / "dump.contacts"));
 
@@ -206,7 +219,7 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   EXPECT_NE(sh(tool + "restore " + carry.string() + " " + restored.string()), 0)
       << "restore must not write into an existing folder";
   fs::remove_all(restored);
-  ASSERT_EQ(sh(tool + "restore " + carry.string() + " " + restored.string()), 0);
+  ASSERT_EQ(sh(tool + "restore " + carry.string() + " " + restored.string()), 0) << slurp(log);
   ASSERT_EQ(run("resume --quiet --no-plots " + restored.string()), 0);
   EXPECT_EQ(slurp(restored / "sweep.csv"), slurp(whole / "sweep.csv"));
   EXPECT_EQ(slurp(restored / "final.data"), slurp(whole / "final.data"));

@@ -5,47 +5,67 @@
 #   tools/carry-run.sh save [--stop] RUN_DIR CARRY_DIR   copy RUN_DIR's resumable state to CARRY_DIR
 #   tools/carry-run.sh restore CARRY_DIR RUN_DIR         make RUN_DIR from it; then chute resume RUN_DIR
 #
-# With --stop, a chute still running in RUN_DIR is waited for until it writes its next checkpoint
-# and is then stopped, so that nothing it has done since is thrown away. `chute resume` of the
-# restored folder continues bit for bit (its thermo.csv carries on; its dumps hold only the frames
-# written after the restore; a sweep's averages live in its checkpoints and are not lost).
+# With --stop, a chute still running in RUN_DIR (or in its subfolders: stiff point, branches) is
+# waited for until it writes its next checkpoint and is then stopped, so that little of what it
+# has done is thrown away. `chute resume` of the restored folder continues bit for bit: its
+# thermo.csv carries on and a sweep's averages live in its checkpoints; its dumps hold only the
+# frames written after the restore. A plain `chute run` whose in-run analysis reads its samples
+# back from the dumps (it has dump.contacts) keeps both dumps, so its analysis stays whole.
 set -euo pipefail
 
 die() { echo "carry-run: $*" >&2; exit 1; }
 usage() { die "usage: tools/carry-run.sh save [--stop] RUN_DIR CARRY_DIR | restore CARRY_DIR RUN_DIR"; }
 readonly marker=CARRIED
+command -v flock > /dev/null || die "flock not found (Debian package util-linux)"
 
-# Process ids holding the folder's lock file open (chute holds it for its whole run).
-holders() {
-  local lock=$1/.chute.lock fd pid
-  for fd in /proc/[0-9]*/fd/*; do
-    if [[ "$fd" -ef "$lock" ]]; then
-      pid=${fd#/proc/}
-      echo "${pid%%/*}"
-    fi
-  done | sort -u
+locks() { find "$1" -name .chute.lock -ignore_readdir_race 2> /dev/null || true; }
+
+# Whether any chute holds a lock in the folder (chute holds its folder's for its whole run).
+locked() {
+  local lock
+  while IFS= read -r lock; do
+    flock -n "$lock" true 2> /dev/null || return 0
+  done < <(locks "$1")
+  return 1
 }
 
-locked() { [[ -e "$1/.chute.lock" ]] && ! flock -n "$1/.chute.lock" true; }
+# Process ids holding any of the folder's lock files open.
+holders() {
+  local lock fd pid
+  while IFS= read -r lock; do
+    for fd in /proc/[0-9]*/fd/*; do
+      if [[ "$fd" -ef "$lock" ]]; then
+        pid=${fd#/proc/}
+        echo "${pid%%/*}"
+      fi
+    done
+  done < <(locks "$1") | sort -u
+}
 
-# The modification time of the newest checkpoint anywhere in the folder (a sweep's stiff point
-# or branches keep theirs in subfolders).
-newestCheckpoint() {
-  find "$1" -name checkpoint.chk -printf '%T@ %p\n' 2>/dev/null | sort -n | tail -1
+# Some checkpoint in the folder written after the reference file (a removed one does not count).
+checkpointAfter() {
+  [[ -n "$(find "$1" -name checkpoint.chk -newer "$2" -ignore_readdir_race -print -quit \
+    2> /dev/null || true)" ]]
 }
 
 stopAtCheckpoint() {
-  local dir=$1 before now waited=0 limit=${CARRY_WAIT_SECONDS:-1800}
-  before=$(newestCheckpoint "$dir")
+  local dir=$1 ref waited=0 limit=${CARRY_WAIT_SECONDS:-1800}
+  [[ "$limit" =~ ^[0-9]+$ ]] || die "CARRY_WAIT_SECONDS=$limit: expected a whole number of seconds"
+  ref=$(mktemp)
   echo "carry-run: waiting for the next checkpoint in $dir (at most $limit s)" >&2
-  while now=$(newestCheckpoint "$dir") && [[ "$now" == "$before" ]]; do
-    locked "$dir" || break # the run ended by itself
-    ((waited++ < limit * 5)) || die "$dir: no new checkpoint within $limit s; nothing stopped"
+  until checkpointAfter "$dir" "$ref"; do
+    if ! locked "$dir"; then
+      rm -f "$ref"
+      echo "carry-run: $dir: the run ended by itself while waiting" >&2
+      return 0
+    fi
+    ((waited++ < limit * 5)) || { rm -f "$ref"; die "$dir: no new checkpoint within $limit s; nothing stopped"; }
     sleep 0.2
   done
+  rm -f "$ref"
   local pids
-  pids=$(holders "$dir")
-  [[ -n "$pids" ]] && kill -KILL $pids 2>/dev/null || true
+  pids=$(holders "$dir" | tr '\n' ' ')
+  [[ -n "${pids// /}" ]] && kill -KILL $pids 2> /dev/null || true
   for _ in $(seq 100); do
     locked "$dir" || return 0
     sleep 0.1
@@ -57,29 +77,45 @@ save() {
   local stop=0
   if [[ "${1:-}" == "--stop" ]]; then stop=1; shift; fi
   [[ $# -eq 2 ]] || usage
-  local dir=$1 carry=$2
-  [[ -d "$dir" ]] || die "$dir: not a folder"
-  [[ -f "$dir/config.toml" ]] || die "$dir: not a chute run folder (no config.toml)"
+  local dir carry
+  dir=$(realpath -m -- "$1")
+  carry=$(realpath -m -- "$2")
+  [[ -d "$dir" ]] || die "$1: not a folder"
+  [[ -f "$dir/config.toml" ]] || die "$1: not a chute run folder (no config.toml)"
+  [[ "$carry" != "$dir" && "$carry/" != "$dir/"* && "$dir/" != "$carry/"* ]] ||
+    die "$2: must lie outside $1 (and not contain it)"
+  if [[ -e "$carry" && ! -f "$carry/$marker" && -n "$(ls -A "$carry" 2> /dev/null)" ]]; then
+    die "$2: exists and was not made by carry-run.sh; not overwritten"
+  fi
   if locked "$dir"; then
-    ((stop)) || die "$dir: a chute is running in it; pass --stop to stop it at its next checkpoint"
+    ((stop)) || die "$1: a chute is running in it; pass --stop to stop it at its next checkpoint"
     stopAtCheckpoint "$dir"
   fi
-  if [[ -e "$carry" && ! -f "$carry/$marker" ]] && [[ -n "$(ls -A "$carry" 2>/dev/null)" ]]; then
-    die "$carry: exists and was not made by carry-run.sh; not overwritten"
+  local excludes=(--exclude=.chute.lock --exclude='*.tmp')
+  if [[ ! -f "$dir/dump.contacts" ]]; then
+    excludes+=(--exclude=dump.lammpstrj --exclude=dump.contacts)
   fi
   local tmp="$carry.tmp.$$"
+  trap 'rm -rf "$tmp"' EXIT
   rm -rf "$tmp"
   mkdir -p "$tmp"
-  tar -C "$dir" --exclude=dump.lammpstrj --exclude=dump.contacts --exclude=.chute.lock \
-    --exclude='*.tmp' -cf - . | tar -C "$tmp" -xf -
+  tar -C "$dir" "${excludes[@]}" -cf - . | tar -C "$tmp" -xf -
+  local newest
+  newest=$(find "$dir" -name checkpoint.chk -printf '%T@ %P\n' 2> /dev/null | sort -n | tail -1 |
+    cut -d' ' -f2-)
   {
-    echo "carried from $(readlink -f "$dir") on $(date -u '+%Y-%m-%d %H:%M UTC')"
-    echo "newest checkpoint: $(newestCheckpoint "$dir" | cut -d' ' -f2- | sed "s|^$dir/||")"
-    echo "restore: tools/carry-run.sh restore $carry RUN_DIR && chute resume RUN_DIR"
+    echo "carried from $dir on $(date -u '+%Y-%m-%d %H:%M UTC')"
+    if [[ -n "$newest" ]]; then
+      echo "newest checkpoint: $newest"
+      echo "restore: tools/carry-run.sh restore CARRY_DIR RUN_DIR && chute resume RUN_DIR"
+    else
+      echo "no checkpoint: the run had finished; nothing to resume"
+    fi
   } > "$tmp/$marker"
   rm -rf "$carry"
   mv "$tmp" "$carry"
-  echo "carry-run: $dir saved to $carry ($(du -sh "$carry" | cut -f1))"
+  trap - EXIT
+  echo "carry-run: $1 saved to $2 ($(du -sh "$carry" | cut -f1))"
 }
 
 restore() {

@@ -102,6 +102,19 @@ JobStatus statusOf(const fs::path& root, const Job& j) {
   return s;
 }
 
+// A job killed after making its folder but before its first checkpoint has nothing to go on
+// from; its folder holds only the first moments of a run that starts again the same, bit for
+// bit. So such a folder (no checkpoint, no row) is removed and the job starts afresh; one that a
+// running process holds is left alone (FolderLock throws).
+JobStatus restartIfUnstarted(const JobStatus& s) {
+  if (s.status != Status::Running || fs::exists(s.folder / kCheckpointFile) ||
+      fs::exists(s.folder / kRowFile))
+    return s;
+  { const FolderLock inUse(s.folder.string()); }
+  fs::remove_all(s.folder);
+  return JobStatus{};
+}
+
 // The sweep's settings and the exact state of its source stage.
 struct SweepSource {
   Settings settings;
@@ -373,7 +386,7 @@ void runBranchesLocally(const fs::path& root, const SweepSource& src, int jobs,
       const Job j = queue.front();
       queue.pop_front();
       std::vector<std::string> args;
-      const JobStatus st = statusOf(root, j);
+      const JobStatus st = restartIfUnstarted(statusOf(root, j));
       if (st.status == Status::Running)
         args = {"resume", st.folder.string()};
       else if (j.kind == Kind::Stiff)
@@ -720,7 +733,7 @@ std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const Run
   }
   const SweepSource src = loadSettingsFrom(source);
   const Job job = stiffJob(src.cfg);
-  const JobStatus st = statusOf(root, job);
+  const JobStatus st = restartIfUnstarted(statusOf(root, job));
   if (st.status == Status::Done)
     return st.row;
   if (st.status == Status::Running) {
