@@ -277,7 +277,8 @@ TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
 
 TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
   const fs::path whole = scratch("whole");
-  const std::string longer = " --set average_time=8 --set steady_ke_drift=100 --set steady_phi_drift=1";
+  // Long enough (some 4 s on a fast machine) that the kill below lands inside the branch.
+  const std::string longer = " --set average_time=40 --set steady_ke_drift=100 --set steady_phi_drift=1";
   ASSERT_EQ(runChute(kTiny + kNoStiff + longer + " --branches --prepare --out " + whole.string())
                 .exitCode,
             0);
@@ -314,7 +315,10 @@ TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
 }
 
 TEST(BranchSweep, ASweepKilledWhileItsBranchesRunResumesToTheSameTable) {
-  const std::string args = kTiny + kNoStiff + " --set average_time=3 --branches --jobs 2 --out ";
+  // Branches long enough (some 3 s on a fast machine) that the kill below lands inside them.
+  const std::string args = kTiny + kNoStiff +
+                           " --set average_time=15 --set steady_ke_drift=100 "
+                           "--set steady_phi_drift=1 --branches --jobs 2 --out ";
   const fs::path whole = scratch("sweepwhole");
   ASSERT_EQ(runChute(args + whole.string()).exitCode, 0);
   const fs::path cut = scratch("sweepcut"), pidFile = scratch("sweeppid");

@@ -30,7 +30,8 @@ std::string thermoWithoutRate(const fs::path& p) {
   return out;
 }
 
-const std::string kArgs = "--quiet --no-plots --set n=400 --set lx=5 --set ly=5 --set time=3 "
+// Long enough (about 2 s on a fast machine) that the random kill below lands inside the run.
+const std::string kArgs = "--quiet --no-plots --set n=400 --set lx=5 --set ly=5 --set time=20 "
                           "--set checkpoint_every=0.2 --set dump_every=0.5 --set analyze_every=0";
 
 int run(const std::string& args) {
