@@ -38,7 +38,7 @@ const LammpsState& flowState() {
   return state;
 }
 
-Simulation tiledFlow(int kx, int ky, int reorderEvery) {
+Simulation tiledFlow(int kx, int ky, int reorderEvery, CellOrder order) {
   const LammpsState& base = flowState();
   ParticleStore p;
   p.reserve(base.particles.size() * static_cast<std::size_t>(kx * ky));
@@ -54,6 +54,7 @@ Simulation tiledFlow(int kx, int ky, int reorderEvery) {
   PeriodicBox box{base.box.lx * kx, base.box.ly * ky};
   SimulationParams params = paperParams(box);
   params.reorderEvery = reorderEvery;
+  params.cellOrder = order;
   Simulation sim(params, std::move(p));
   sim.run(20);
   return sim;

@@ -60,6 +60,18 @@ void BM_FullStep(benchmark::State& state) {
   state.counters["bytes_per_particle"] = bytesPerParticle(sim);
 }
 
+// The full step with the cells in row-major order instead of along the Morton curve; the same
+// tilings as BM_FullStep.
+void BM_FullStepRowOrder(benchmark::State& state) {
+  Simulation sim = bench::tiledFlow(static_cast<int>(state.range(0)),
+                                    static_cast<int>(state.range(1)), 1, CellOrder::Rows);
+  const std::int64_t steps = 10;
+  for (auto _ : state)
+    sim.run(steps);
+  setCounters(state, sim, steps);
+  state.counters["bytes_per_particle"] = bytesPerParticle(sim);
+}
+
 // The full step at N = 8000 with the Morton reorder at every k-th rebuild only; k = range(0).
 // Runs long enough (2000 steps) to cross several rebuilds.
 void BM_FullStepReorderEvery(benchmark::State& state) {
@@ -168,6 +180,14 @@ void BM_MortonReorder(benchmark::State& state) {
 // Tilings of the 20 x 10 d base: N = 8000, 64 000, 512 000 and 2 000 000 mobile spheres.
 BENCHMARK(BM_FullStep)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FullStep)
+    ->Args({4, 2})
+    ->Args({8, 8})
+    ->Args({25, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_FullStepRowOrder)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FullStepRowOrder)
     ->Args({4, 2})
     ->Args({8, 8})
     ->Args({25, 10})

@@ -65,6 +65,23 @@ TEST(Determinism, StateAfter2000StepsIsBitwiseIdenticalForEveryThreadCount) {
     EXPECT_EQ(hashes[k], hashes[0]) << "thread count index " << k;
 }
 
+// The same with the cells in row-major order (cell_order = rows).
+TEST(Determinism, RowOrderIsBitwiseIdenticalForEveryThreadCountToo) {
+  const int saved = omp_get_max_threads();
+  SimulationParams params = test::densePile().params();
+  params.cellOrder = CellOrder::Rows;
+  std::vector<std::uint64_t> hashes;
+  for (int threads : {1, 2, 3, 4, 8}) {
+    omp_set_num_threads(threads);
+    Simulation sim(params, test::densePile().particles());
+    sim.run(2000);
+    hashes.push_back(stateHash(sim));
+  }
+  omp_set_num_threads(saved);
+  for (std::size_t k = 1; k < hashes.size(); ++k)
+    EXPECT_EQ(hashes[k], hashes[0]) << "thread count index " << k;
+}
+
 TEST(Determinism, TheHashSeesASingleBitOfDifference) {
   Simulation a(test::densePile().params(), test::densePile().particles());
   Simulation b(test::densePile().params(), test::densePile().particles());

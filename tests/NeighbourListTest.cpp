@@ -186,13 +186,14 @@ TEST(NeighbourList, MortonCodeInterleavesBits) {
   EXPECT_EQ(MortonCellList::mortonCode(2, 2, 2), 56u);
 }
 
-// The reorder against a plain sort by (Morton code of the cell, id), with the cells worked out
+// The reorder against a plain sort by (rank of the cell: its Morton code, or its row-major index
+// for CellOrder::Rows; id), with the cells worked out
 // here from the box: gases of shuffled ids, crowded (so that a cell's spheres must be put in id
 // order), whose height grows and shrinks between sorts (so the cell grid changes).
-TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) {
+static void expectSortedByCellRankThenId(CellOrder order) {
   const double cutoff = 1.1;
   std::mt19937 rng(11);
-  MortonCellList cells;
+  MortonCellList cells(order);
   for (const auto& [box, height] : std::vector<std::pair<PeriodicBox, double>>{
            {{6.9, 5.6}, 4.0}, {{6.9, 5.6}, 19.0}, {{6.9, 5.6}, 2.5}, {{8.9, 5.6}, 2.5},
            {{8.9, 4.4}, 7.0}}) {
@@ -212,8 +213,11 @@ TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) {
       const int cx = std::min(nx - 1, static_cast<int>(box.foldX(gas.x[k]) / (box.lx / nx)));
       const int cy = std::min(ny - 1, static_cast<int>(box.foldY(gas.y[k]) / (box.ly / ny)));
       const int cz = static_cast<int>((gas.z[k] - zlo) / cutoff);
-      expected.emplace_back(MortonCellList::mortonCode(cx, cy, cz), gas.id[k],
-                            std::array<int, 3>{cx, cy, cz});
+      const std::uint64_t rank =
+          order == CellOrder::Rows
+              ? static_cast<std::uint64_t>(cx + nx * (cy + static_cast<std::int64_t>(ny) * cz))
+              : MortonCellList::mortonCode(cx, cy, cz);
+      expected.emplace_back(rank, gas.id[k], std::array<int, 3>{cx, cy, cz});
     }
     std::sort(expected.begin(), expected.end());
 
@@ -233,6 +237,10 @@ TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) {
     EXPECT_GT(shared, 100u) << "too few cells hold several spheres to test the order by id";
   }
 }
+
+TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) { expectSortedByCellRankThenId(CellOrder::Morton); }
+
+TEST(NeighbourList, RowOrderSortsByRowMajorCellThenId) { expectSortedByCellRankThenId(CellOrder::Rows); }
 
 // A position that is not a number anywhere in the store, in any coordinate, is a blow-up.
 TEST(NeighbourList, ANonFinitePositionAnywhereIsABlowUp) {

@@ -28,6 +28,7 @@ RunConfig RunConfig::from(Settings& s) {
   c.sim.thetaDeg = s.real("theta");
   c.sim.skin = s.real("skin");
   c.sim.reorderEvery = static_cast<int>(s.integer("reorder_every"));
+  c.sim.cellOrder = s.text("cell_order") == "rows" ? CellOrder::Rows : CellOrder::Morton;
   c.sim.globalDamping = s.real("damping");
   c.bed.thickness = s.real("bed_thickness");
   c.bed.packingFraction = s.real("bed_phi");

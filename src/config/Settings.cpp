@@ -36,6 +36,10 @@ std::vector<SettingSpec> makeSpecs() {
       {"skin", K::Real, "0.1", "d", "Verlet list skin", 0, 1, true},
       {"reorder_every", K::Integer, "1", "rebuilds",
        "Morton-reorder the particles at every k-th neighbour rebuild", 1, 1.0e6},
+      {"cell_order", K::Choice, "morton", "",
+       "order of the cells in memory at a reorder: morton (Z-order curve) or rows (row-major: x "
+       "fastest, then y, then z)",
+       0, 0, false, {"morton", "rows"}},
       {"seed", K::Integer, "1", "", "seed of the one random generator", 0, 9.0e15},
       {"bed_thickness", K::Real, "1.2", "d", "thickness of the rough frozen bed", 0, 20, true},
       {"bed_phi", K::Real, "0.6", "", "packing fraction the bed is cut from", 0.05, 0.64},

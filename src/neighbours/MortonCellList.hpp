@@ -11,12 +11,18 @@
 
 namespace chute {
 
+// The order of the cells, and so of the particles, in memory after a reorder: along the Morton
+// curve, or row-major (x fastest, then y, then z), in which a sphere's partners in the next row
+// and layer lie at nearly constant strides (measured faster, README "Performance").
+enum class CellOrder { Morton, Rows };
+
 // After sortAndBin() the particles of each cell occupy one contiguous slot range, and cells
 // that are close in space are close in memory, so the neighbour build and the force loop touch
 // memory nearly in order.
 class MortonCellList {
 public:
-  // Folds positions into the box, sorts the store by (Morton code of the cell, id), and records
+  explicit MortonCellList(CellOrder order = CellOrder::Morton) : order_by_(order) {}
+  // Folds positions into the box, sorts the store by (rank of the cell in the order, id), and records
   // the slot range of every cell. Cells are at least minCell wide in every direction.
   void sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell);
   // The same binning without moving particles (for rebuilds between reorders): folds positions
@@ -55,10 +61,11 @@ private:
   std::vector<std::uint32_t> first_, count_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> slots_; // identity after sortAndBin
-  // Morton rank of each row-major cell of an nx x ny x rankNz_ grid (rankNz_ >= nz_), and the
+  // Rank in the cell order of each row-major cell of an nx x ny x rankNz_ grid (rankNz_ >= nz_), and the
   // binning's scratch, kept between rebuilds.
   std::vector<std::uint32_t> rank_, rankStart_, cellOfSlot_;
   int rankNx_ = 0, rankNy_ = 0, rankNz_ = 0;
+  CellOrder order_by_;
   void rankCells();
   // The row-major cell of every slot into cellOfSlot_, in parallel.
   void assignCells(const ParticleStore& store);

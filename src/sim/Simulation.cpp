@@ -14,7 +14,7 @@ namespace chute {
 
 Simulation::Simulation(SimulationParams params, ParticleStore particles)
     : params_(params), law_(ContactLaw::from(params.contact, params.dt)),
-      store_(std::move(particles)) {
+      store_(std::move(particles)), cells_(params.cellOrder) {
   setTheta(params_.thetaDeg);
   floorZ_ = floorOf(store_);
   for (std::size_t k = 0; k < store_.size(); ++k)
@@ -27,7 +27,7 @@ Simulation::Simulation(SimulationParams params, ParticleStore particles)
 
 Simulation::Simulation(SimulationParams params, SimulationState state)
     : params_(params), law_(ContactLaw::from(params.contact, params.dt)),
-      store_(std::move(state.particles)), list_(std::move(state.list)),
+      store_(std::move(state.particles)), cells_(params.cellOrder), list_(std::move(state.list)),
       history_(std::move(state.history)), x0_(std::move(state.x0)), y0_(std::move(state.y0)),
       z0_(std::move(state.z0)), step_(state.step), rebuilds_(state.rebuilds) {
   setTheta(state.thetaDeg);
