@@ -91,7 +91,7 @@ void MortonCellList::rankCells() {
     for (int cy = 0; cy < rankNy_; ++cy)
       for (int cx = 0; cx < rankNx_; ++cx) {
         const std::size_t c = linear(cx, cy, cz);
-        code[c] = {order_by_ == CellOrder::Rows
+        code[c] = {cellOrder_ == CellOrder::Rows
                        ? static_cast<std::uint64_t>(c) // row-major: the rank is the index
                        : mortonCode(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy),
                                     static_cast<std::uint32_t>(cz)),

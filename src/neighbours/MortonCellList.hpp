@@ -1,5 +1,5 @@
-// Cell list whose cells are the particle array itself, sorted along a Morton (Z-order) curve
-// (or, between reorders, an index of slots per cell).
+// Cell list whose cells are the particle array itself, sorted along a Morton (Z-order) curve or
+// row by row (or, between reorders, an index of slots per cell).
 #pragma once
 
 #include <cstdint>
@@ -21,9 +21,9 @@ enum class CellOrder { Morton, Rows };
 // memory nearly in order.
 class MortonCellList {
 public:
-  explicit MortonCellList(CellOrder order = CellOrder::Morton) : order_by_(order) {}
-  // Folds positions into the box, sorts the store by (rank of the cell in the order, id), and records
-  // the slot range of every cell. Cells are at least minCell wide in every direction.
+  explicit MortonCellList(CellOrder order = CellOrder::Morton) : cellOrder_(order) {}
+  // Folds positions into the box, sorts the store by (rank of the cell in the cell order, id),
+  // and records the slot range of every cell. Cells are at least minCell wide in every direction.
   void sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell);
   // The same binning without moving particles (for rebuilds between reorders): folds positions
   // and lists each cell's slots, ascending.
@@ -61,11 +61,11 @@ private:
   std::vector<std::uint32_t> first_, count_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> slots_; // identity after sortAndBin
-  // Rank in the cell order of each row-major cell of an nx x ny x rankNz_ grid (rankNz_ >= nz_), and the
-  // binning's scratch, kept between rebuilds.
+  // Rank in the cell order of each row-major cell of an nx x ny x rankNz_ grid (rankNz_ >= nz_),
+  // and the binning's scratch, kept between rebuilds.
   std::vector<std::uint32_t> rank_, rankStart_, cellOfSlot_;
   int rankNx_ = 0, rankNy_ = 0, rankNz_ = 0;
-  CellOrder order_by_;
+  CellOrder cellOrder_;
   void rankCells();
   // The row-major cell of every slot into cellOfSlot_, in parallel.
   void assignCells(const ParticleStore& store);
