@@ -15,6 +15,6 @@ const LammpsState& flowState();
 // The flow state repeated kx times along x and ky times along y (ids renumbered), as a
 // Simulation with the paper's parameters at 24 degrees, run for a few steps so that contact
 // history is populated.
-Simulation tiledFlow(int kx, int ky, int reorderEvery = 1, CellOrder order = CellOrder::Morton);
+Simulation tiledFlow(int kx, int ky, int reorderEvery = 1, CellOrder order = CellOrder::Rows);
 
 } // namespace chute::bench

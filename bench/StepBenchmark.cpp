@@ -60,11 +60,11 @@ void BM_FullStep(benchmark::State& state) {
   state.counters["bytes_per_particle"] = bytesPerParticle(sim);
 }
 
-// The full step with the cells in row-major order instead of along the Morton curve; the same
-// tilings as BM_FullStep.
-void BM_FullStepRowOrder(benchmark::State& state) {
+// The full step with the cells along the Morton curve instead of row by row (the default); the
+// same tilings as BM_FullStep.
+void BM_FullStepMortonOrder(benchmark::State& state) {
   Simulation sim = bench::tiledFlow(static_cast<int>(state.range(0)),
-                                    static_cast<int>(state.range(1)), 1, CellOrder::Rows);
+                                    static_cast<int>(state.range(1)), 1, CellOrder::Morton);
   const std::int64_t steps = 10;
   for (auto _ : state)
     sim.run(steps);
@@ -186,8 +186,8 @@ BENCHMARK(BM_FullStep)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(3);
-BENCHMARK(BM_FullStepRowOrder)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_FullStepRowOrder)
+BENCHMARK(BM_FullStepMortonOrder)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FullStepMortonOrder)
     ->Args({4, 2})
     ->Args({8, 8})
     ->Args({25, 10})

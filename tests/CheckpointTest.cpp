@@ -10,6 +10,8 @@
 #include <fstream>
 
 #include "TestSystems.hpp"
+#include "config/RunConfig.hpp"
+#include "config/Settings.hpp"
 #include "io/Checkpoint.hpp"
 
 using namespace chute;
@@ -43,7 +45,7 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   Simulation reference(test::densePile().params(), test::densePile().particles());
   reference.run(300);
   Checkpoint c;
-  c.configToml = "n = 300\n";
+  c.configToml = "n = 300\ncell_order = \"rows\"\n";
   c.protocolState = "stage=2";
   c.thermoBytes = 1234;
   c.analysisState = std::string("accumulated\0sums", 16);
@@ -61,6 +63,27 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   resumed.run(1500);
   EXPECT_GT(resumed.rebuildCount(), back.state.rebuilds) << "the continuation must cross rebuilds";
   expectIdentical(reference, resumed);
+}
+
+// Checkpoints written before the cell_order setting existed ran with the Morton order: loaded,
+// their settings say morton, while a newer checkpoint's own choice is kept as it was.
+TEST(Checkpoint, AnOlderCheckpointWithoutCellOrderKeepsTheMortonOrder) {
+  Checkpoint c;
+  c.configToml = "# Effective configuration of this run\nn = 300  # spheres\nskin = 0.1  # d\n";
+  c.state = test::densePile().exportState();
+  const fs::path file = scratch("old-order.chk");
+  writeCheckpoint(file.string(), c);
+  Settings old;
+  old.loadTomlText(readCheckpoint(file.string()).configToml, file.string());
+  EXPECT_EQ(old.text("cell_order"), "morton");
+  EXPECT_EQ(old.integer("n"), 300);
+  EXPECT_EQ(RunConfig::from(old).sim.cellOrder, CellOrder::Morton);
+
+  c.configToml = "n = 300\ncell_order = \"rows\"\n";
+  writeCheckpoint(file.string(), c);
+  EXPECT_EQ(readCheckpoint(file.string()).configToml, c.configToml);
+  Settings fresh;
+  EXPECT_EQ(fresh.text("cell_order"), "rows") << "row order is the default of a new run";
 }
 
 // Checkpoints written before the analysis state existed (format version 1: the same payload

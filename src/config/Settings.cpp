@@ -36,7 +36,7 @@ std::vector<SettingSpec> makeSpecs() {
       {"skin", K::Real, "0.1", "d", "Verlet list skin", 0, 1, true},
       {"reorder_every", K::Integer, "1", "rebuilds",
        "Morton-reorder the particles at every k-th neighbour rebuild", 1, 1.0e6},
-      {"cell_order", K::Choice, "morton", "",
+      {"cell_order", K::Choice, "rows", "",
        "order of the cells in memory at a reorder: morton (Z-order curve) or rows (row-major: x "
        "fastest, then y, then z)",
        0, 0, false, {"morton", "rows"}},

@@ -93,6 +93,10 @@ Checkpoint readCheckpoint(const std::string& path) {
   BinaryReader r(payload, path);
   Checkpoint c;
   c.configToml = r.text();
+  // A checkpoint from before the cell_order setting ran with its cells along the Morton curve:
+  // its settings say so, so that it goes on bit for bit now that row order is the default.
+  if (c.configToml.find("\ncell_order = ") == std::string::npos)
+    c.configToml += "cell_order = \"morton\"  # from a checkpoint older than the setting\n";
   c.protocolState = r.text();
   c.thermoBytes = r.pod<std::uint64_t>();
   c.dumpBytes = r.pod<std::uint64_t>();

@@ -21,7 +21,7 @@ enum class CellOrder { Morton, Rows };
 // memory nearly in order.
 class MortonCellList {
 public:
-  explicit MortonCellList(CellOrder order = CellOrder::Morton) : cellOrder_(order) {}
+  explicit MortonCellList(CellOrder order = CellOrder::Rows) : cellOrder_(order) {}
   // Folds positions into the box, sorts the store by (rank of the cell in the cell order, id),
   // and records the slot range of every cell. Cells are at least minCell wide in every direction.
   void sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell);
