@@ -208,11 +208,14 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   ASSERT_EQ(sh(tool + "save --stop " + cut.string() + " " + carry.string()), 0) << slurp(log);
   EXPECT_EQ(sh("flock -n " + (cut / ".chute.lock").string() + " true"), 0)
       << "the sweep must be stopped";
+  ASSERT_TRUE(fs::exists(carry / "checkpoint.chk.gz")) << "checkpoints are carried gzipped";
+  ASSERT_EQ(sh("gunzip -k " + (carry / "checkpoint.chk.gz").string()), 0);
   const auto carried = samplesInAverage(carry / "checkpoint.chk");
   ASSERT_GT(carried, 0);
   ASSERT_LT(carried, 30) << "stopped after the average was done";
   EXPECT_GT(chute::readCheckpoint((carry / "checkpoint.chk").string()).state.step, stepBefore)
       << "--stop waits for the next checkpoint";
+  fs::remove(carry / "checkpoint.chk");
   EXPECT_FALSE(fs::exists(carry / "dump.lammpstrj"));
   EXPECT_FALSE(fs::exists(carry / "dump.contacts"));
 
