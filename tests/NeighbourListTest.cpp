@@ -62,45 +62,49 @@ IdPairs listed(const ParticleStore& p, const VerletList& l) {
 }
 } // namespace
 
-// The list against a test of every pair: in a settled pile (Morton-sorted, and binned without
-// sorting after a shuffle), and in a box only 3 cells wide, where the periodic neighbours of a
-// cell on one side are the cells on the other.
+// The list against a test of every pair, for both cell orders: in a settled pile (sorted, and
+// binned without sorting after a shuffle), and in a box only 3 cells wide, where the periodic
+// neighbours of a cell on one side are the cells on the other (and the search's runs of cells
+// wrap in x and y).
 TEST(NeighbourList, HoldsExactlyThePairsWithinTheCutoff) {
-  const double cutoff = 1.1;
-  ParticleStore pile = test::densePile().particles();
-  const PeriodicBox box = test::densePile().params().box;
-  MortonCellList cells;
-  VerletList list;
-  cells.sortAndBin(pile, box, cutoff);
-  list.build(pile, box, cells, cutoff);
-  const IdPairs expected = pairsWithin(pile, box, cutoff);
-  ASSERT_GT(expected.size(), 1000u);
-  EXPECT_EQ(listed(pile, list), expected);
+  for (const CellOrder cellOrder : {CellOrder::Rows, CellOrder::Morton}) {
+    SCOPED_TRACE(cellOrder == CellOrder::Rows ? "row order" : "Morton order");
+    const double cutoff = 1.1;
+    ParticleStore pile = test::densePile().particles();
+    const PeriodicBox box = test::densePile().params().box;
+    MortonCellList cells(cellOrder);
+    VerletList list;
+    cells.sortAndBin(pile, box, cutoff);
+    list.build(pile, box, cells, cutoff);
+    const IdPairs expected = pairsWithin(pile, box, cutoff);
+    ASSERT_GT(expected.size(), 1000u);
+    EXPECT_EQ(listed(pile, list), expected);
 
-  std::vector<std::uint32_t> order(pile.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::mt19937 rng(3);
-  std::shuffle(order.begin(), order.end(), rng);
-  pile.permute(order);
-  cells.bin(pile, box, cutoff);
-  list.build(pile, box, cells, cutoff);
-  EXPECT_EQ(listed(pile, list), expected);
+    std::vector<std::uint32_t> order(pile.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::mt19937 rng(3);
+    std::shuffle(order.begin(), order.end(), rng);
+    pile.permute(order);
+    cells.bin(pile, box, cutoff);
+    list.build(pile, box, cells, cutoff);
+    EXPECT_EQ(listed(pile, list), expected);
 
-  // A 3.4 x 3.35 d box with a dense random gas (overlaps do not matter to the list), some of it
-  // frozen, positions also outside [0, L) so that folding is exercised.
-  ParticleStore gas;
-  const PeriodicBox narrow{3.4, 3.35};
-  std::uniform_real_distribution<double> u(-0.5, 1.5);
-  for (int k = 0; k < 400; ++k)
-    gas.add(k, k % 7 == 0 ? ParticleType::Bed : ParticleType::Mobile, narrow.lx * u(rng),
-            narrow.ly * u(rng), 6.0 * u(rng));
-  cells.sortAndBin(gas, narrow, cutoff);
-  ASSERT_EQ(cells.nx(), 3);
-  ASSERT_EQ(cells.ny(), 3);
-  list.build(gas, narrow, cells, cutoff);
-  const IdPairs gasPairs = pairsWithin(gas, narrow, cutoff);
-  ASSERT_GT(gasPairs.size(), 1000u);
-  EXPECT_EQ(listed(gas, list), gasPairs);
+    // A 3.4 x 3.35 d box with a dense random gas (overlaps do not matter to the list), some of it
+    // frozen, positions also outside [0, L) so that folding is exercised.
+    ParticleStore gas;
+    const PeriodicBox narrow{3.4, 3.35};
+    std::uniform_real_distribution<double> u(-0.5, 1.5);
+    for (int k = 0; k < 400; ++k)
+      gas.add(k, k % 7 == 0 ? ParticleType::Bed : ParticleType::Mobile, narrow.lx * u(rng),
+              narrow.ly * u(rng), 6.0 * u(rng));
+    cells.sortAndBin(gas, narrow, cutoff);
+    ASSERT_EQ(cells.nx(), 3);
+    ASSERT_EQ(cells.ny(), 3);
+    list.build(gas, narrow, cells, cutoff);
+    const IdPairs gasPairs = pairsWithin(gas, narrow, cutoff);
+    ASSERT_GT(gasPairs.size(), 1000u);
+    EXPECT_EQ(listed(gas, list), gasPairs);
+  }
 }
 
 TEST(NeighbourList, SameContactsAndTrajectoryAsBruteForceAcrossRebuilds) {
@@ -194,9 +198,11 @@ static void expectSortedByCellRankThenId(CellOrder order) {
   const double cutoff = 1.1;
   std::mt19937 rng(11);
   MortonCellList cells(order);
-  for (const auto& [box, height] : std::vector<std::pair<PeriodicBox, double>>{
-           {{6.9, 5.6}, 4.0}, {{6.9, 5.6}, 19.0}, {{6.9, 5.6}, 2.5}, {{8.9, 5.6}, 2.5},
-           {{8.9, 4.4}, 7.0}}) {
+  for (const auto& [box, height] : std::vector<std::pair<PeriodicBox, double>>{{{6.9, 5.6}, 4.0},
+                                                                               {{6.9, 5.6}, 19.0},
+                                                                               {{6.9, 5.6}, 2.5},
+                                                                               {{8.9, 5.6}, 2.5},
+                                                                               {{8.9, 4.4}, 7.0}}) {
     ParticleStore gas;
     std::vector<int> ids(600);
     std::iota(ids.begin(), ids.end(), -300);
@@ -223,8 +229,8 @@ static void expectSortedByCellRankThenId(CellOrder order) {
 
     cells.sortAndBin(gas, box, cutoff);
     ASSERT_EQ(cells.nx(), nx);
-    ASSERT_EQ(cells.nz(), static_cast<int>((*std::max_element(gas.z.begin(), gas.z.end()) - zlo) /
-                                           cutoff) + 1);
+    ASSERT_EQ(cells.nz(),
+              static_cast<int>((*std::max_element(gas.z.begin(), gas.z.end()) - zlo) / cutoff) + 1);
     std::size_t shared = 0;
     for (std::size_t k = 0; k < gas.size(); ++k) {
       const auto& [code, id, c] = expected[k];
@@ -238,9 +244,13 @@ static void expectSortedByCellRankThenId(CellOrder order) {
   }
 }
 
-TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) { expectSortedByCellRankThenId(CellOrder::Morton); }
+TEST(NeighbourList, MortonReorderSortsByCellCodeThenId) {
+  expectSortedByCellRankThenId(CellOrder::Morton);
+}
 
-TEST(NeighbourList, RowOrderSortsByRowMajorCellThenId) { expectSortedByCellRankThenId(CellOrder::Rows); }
+TEST(NeighbourList, RowOrderSortsByRowMajorCellThenId) {
+  expectSortedByCellRankThenId(CellOrder::Rows);
+}
 
 // A position that is not a number anywhere in the store, in any coordinate, is a blow-up.
 TEST(NeighbourList, ANonFinitePositionAnywhereIsABlowUp) {

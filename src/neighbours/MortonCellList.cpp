@@ -132,6 +132,7 @@ void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double mi
   slots_.resize(n);
   for (std::size_t k = 0; k < n; ++k)
     slots_[fill[cellOfSlot_[k]]++] = static_cast<std::uint32_t>(k);
+  sorted_ = false;
 }
 
 void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
@@ -165,17 +166,20 @@ void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, do
   }
   store.permute(order_);
 
+  // Every cell's range, empty ones too, at its place in the cell order (start[r] is now the end
+  // of rank r), so that cells following each other in the order make one run of slots.
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_ * nz_;
-  first_.assign(cells, 0);
-  count_.assign(cells, 0);
-  for (std::size_t k = n; k-- > 0;) {
-    const std::size_t c = cellOfSlot_[order_[k]];
-    first_[c] = static_cast<std::uint32_t>(k);
-    ++count_[c];
+  first_.resize(cells);
+  count_.resize(cells);
+  for (std::size_t c = 0; c < cells; ++c) {
+    const std::uint32_t r = rank_[c];
+    first_[c] = r == 0 ? 0 : start[r - 1];
+    count_[c] = start[r] - first_[c];
   }
   slots_.resize(n);
   for (std::size_t k = 0; k < n; ++k)
     slots_[k] = static_cast<std::uint32_t>(k);
+  sorted_ = true;
 }
 
 } // namespace chute

@@ -39,6 +39,13 @@ public:
   std::uint32_t beginAt(std::size_t c) const { return first_[c]; }
   std::uint32_t endAt(std::size_t c) const { return first_[c] + count_[c]; }
   std::uint32_t slot(std::uint32_t m) const { return slots_[m]; }
+  const std::uint32_t* slots() const { return slots_.data(); }
+  // True after sortAndBin (slot(m) == m: the cells are contiguous runs of the store), false
+  // after bin.
+  bool sorted() const { return sorted_; }
+  // True if the cells follow each other in row-major order in the list (row order, or between
+  // reorders, when bin lists them so), so that a row of cells is one run of it.
+  bool rowMajor() const { return !sorted_ || cellOrder_ == CellOrder::Rows; }
   void cellOf(double x, double y, double z, int& cx, int& cy, int& cz) const;
   // The permutation of the last sort: new slot k held old slot order()[k].
   const std::vector<std::uint32_t>& order() const { return order_; }
@@ -51,8 +58,9 @@ public:
 private:
   std::size_t linear(int cx, int cy, int cz) const {
     return static_cast<std::size_t>(cx) +
-           static_cast<std::size_t>(nx_) * (static_cast<std::size_t>(cy) +
-                                            static_cast<std::size_t>(ny_) * static_cast<std::size_t>(cz));
+           static_cast<std::size_t>(nx_) *
+               (static_cast<std::size_t>(cy) +
+                static_cast<std::size_t>(ny_) * static_cast<std::size_t>(cz));
   }
   int nx_ = 0, ny_ = 0, nz_ = 0;
   double wx_ = 1, wy_ = 1, wz_ = 1, zlo_ = 0;
@@ -61,6 +69,7 @@ private:
   std::vector<std::uint32_t> first_, count_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> slots_; // identity after sortAndBin
+  bool sorted_ = false;
   // Rank in the cell order of each row-major cell of an nx x ny x rankNz_ grid (rankNz_ >= nz_),
   // and the binning's scratch, kept between rebuilds.
   std::vector<std::uint32_t> rank_, rankStart_, cellOfSlot_;

@@ -14,18 +14,70 @@
 namespace chute {
 
 namespace {
-// The 13 cell offsets of a half stencil: with the cell itself, every pair of neighbouring
-// cells is visited exactly once (the box has at least 3 cells in x and y, so the 26 offsets
-// reach 26 different cells).
-struct Offset {
-  int dx, dy, dz;
+// A run [begin, end) of the cell list, in its order m.
+struct Window {
+  std::uint32_t begin, end;
 };
-constexpr Offset kHalfStencil[13] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0}, {-1, -1, 1},
-                                     {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1}, {1, 0, 1},
-                                     {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
 
-int wrapCell(int c, int n) {
-  return c < 0 ? c + n : (c >= n ? c - n : c);
+// Appends [begin, end) to the runs w[0 .. runs), merged with the last run if it follows it.
+void appendRun(Window* w, int& runs, std::uint32_t begin, std::uint32_t end) {
+  if (begin == end)
+    return;
+  if (runs > 0 && w[runs - 1].end == begin)
+    w[runs - 1].end = end;
+  else
+    w[runs++] = {begin, end};
+}
+
+// The rows of cells around row (cy, cz), as row-major indices in ascending order (the box has at
+// least 3 cells in y, so they are different rows; there is no wrap in z). Returns their number.
+int rowsAround(int cy, int cz, int ny, int nz, std::size_t* rows) {
+  int yy[3] = {cy - 1, cy, cy + 1};
+  if (cy == 0)
+    yy[0] = cy, yy[1] = cy + 1, yy[2] = ny - 1;
+  else if (cy == ny - 1)
+    yy[0] = 0, yy[1] = cy - 1, yy[2] = cy;
+  int count = 0;
+  for (int zz = std::max(cz - 1, 0); zz <= std::min(cz + 1, nz - 1); ++zz)
+    for (const int y : yy)
+      rows[count++] = static_cast<std::size_t>(y) + static_cast<std::size_t>(ny) * zz;
+  return count;
+}
+
+// The 27 cells around cell `own` (column cx; 27 different cells: the box has at least 3 cells in
+// x and y) as runs of the cell list, cells that follow each other in the list merged into one
+// run. When the list is row-major (row order, or between reorders), each row of the 3 x 3 gives
+// one run, or two where x wraps, and the runs ascend. Along the Morton curve each cell is a run,
+// the cell itself first. Returns the number of runs.
+int windowsAround(const MortonCellList& cells, const std::size_t* rows, int rowCount,
+                  std::size_t own, int cx, Window* w) {
+  const std::size_t nx = static_cast<std::size_t>(cells.nx());
+  const std::size_t x = static_cast<std::size_t>(cx);
+  int runs = 0;
+  if (cells.rowMajor()) {
+    for (int r = 0; r < rowCount; ++r) {
+      const std::size_t base = rows[r] * nx;
+      if (x == 0) {
+        appendRun(w, runs, cells.beginAt(base), cells.endAt(base + 1));
+        appendRun(w, runs, cells.beginAt(base + nx - 1), cells.endAt(base + nx - 1));
+      } else if (x == nx - 1) {
+        appendRun(w, runs, cells.beginAt(base), cells.endAt(base));
+        appendRun(w, runs, cells.beginAt(base + x - 1), cells.endAt(base + x));
+      } else {
+        appendRun(w, runs, cells.beginAt(base + x - 1), cells.endAt(base + x + 1));
+      }
+    }
+    return runs;
+  }
+  appendRun(w, runs, cells.beginAt(own), cells.endAt(own));
+  const std::size_t columns[3] = {x == 0 ? nx - 1 : x - 1, x, x + 1 == nx ? 0 : x + 1};
+  for (int r = 0; r < rowCount; ++r)
+    for (const std::size_t column : columns) {
+      const std::size_t c = rows[r] * nx + column;
+      if (c != own)
+        appendRun(w, runs, cells.beginAt(c), cells.endAt(c));
+    }
+  return runs;
 }
 } // namespace
 
@@ -34,144 +86,125 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
   const std::size_t n = store.size();
   const double cut2 = cutoff * cutoff;
   const int nx = cells.nx(), ny = cells.ny(), nz = cells.nz();
+  const std::uint32_t* slotOf = cells.slots();
+  const bool sorted = cells.sorted();
+  auto& found = scratch_.found;
+  auto& partners = scratch_.partners;
+  auto& where = scratch_.where;
+  auto& rowPart = scratch_.rowPart;
+  const std::ptrdiff_t rowCount = static_cast<std::ptrdiff_t>(nz) * ny;
+  partners.resize(n);
+  where.resize(n);
+  rowPart.resize(static_cast<std::size_t>(rowCount));
+
+  // Each sphere's partners are those of larger slot within the cutoff (the force loop's nearest
+  // image distance), so each pair is found once, from its first member; they come out ascending
+  // when the runs ascend and the cell list's places are the store's slots (row order, after a
+  // reorder). For each cell, the candidates (the 27 cells around it as runs of the list; after a
+  // reorder only the places after the cell's first sphere) are copied into a contiguous buffer, so
+  // that the distance test is one SIMD loop per sphere. A thread claims rows of cells and writes
+  // the partners of their spheres into its own part, noting where. Within a build the buffers only
+  // grow.
   const double *x = store.x.data(), *y = store.y.data(), *z = store.z.data();
   const double* im = store.invMass.data();
-  auto& found = scratch_.found;
-
-  // Cell pairs, each visited once: a pair of particles is found once, from whichever cell
-  // holds it, and stored as (smaller slot, larger slot). The distance is the force loop's
-  // (nearest image of the difference), and it is symmetric, so the pair set is exactly that
-  // of a test of every particle against every other.
-  ItemCounter rows(static_cast<std::ptrdiff_t>(nz) * ny);
+  ItemCounter rows(rowCount);
 #pragma omp parallel
   {
 #pragma omp single
     found.resize(static_cast<std::size_t>(omp_get_num_threads()));
-    auto& out = found[static_cast<std::size_t>(omp_get_thread_num())];
+    const std::uint32_t me = static_cast<std::uint32_t>(omp_get_thread_num());
+    auto& out = found[me];
     std::size_t used = 0; // entries of out written; out is sized ahead, so writes need no checks
-    // The candidates of one cell: its own particles first, then those of its 13 forward
-    // neighbours, copied contiguously so that the distance test is one SIMD loop. Within a build
-    // the buffers only grow (their capacity checks were a sixth of the build when filled by
-    // push_back).
     std::vector<std::uint32_t> slot, hit;
     AlignedVector<double> cx_, cy_, cz_, cim;
-    std::size_t count = 0;
-    const auto take = [&](std::uint32_t m0, std::uint32_t m1) {
-      if (count + (m1 - m0) > slot.size()) {
-        const std::size_t grown = 2 * (count + (m1 - m0));
-        slot.resize(grown), hit.resize(grown);
-        cx_.resize(grown), cy_.resize(grown), cz_.resize(grown), cim.resize(grown);
-      }
-      for (std::uint32_t m = m0; m < m1; ++m, ++count) {
-        const std::uint32_t b = cells.slot(m);
-        slot[count] = b;
-        cx_[count] = x[b], cy_[count] = y[b], cz_[count] = z[b], cim[count] = im[b];
-      }
-    };
+    Window w[27];
+    std::size_t around9[9];
     std::ptrdiff_t row = 0;
     while (rows.claim(row)) {
+      rowPart[static_cast<std::size_t>(row)] = me;
       const int cz = static_cast<int>(row / ny), cy = static_cast<int>(row % ny);
-      // The row-major start of each stencil offset's row of cells (-1 above the top), once per
-      // row rather than per cell.
-      std::ptrdiff_t rowOf[13];
-      for (int o = 0; o < 13; ++o) {
-        const int zz = cz + kHalfStencil[o].dz, yy = wrapCell(cy + kHalfStencil[o].dy, ny);
-        rowOf[o] = zz >= nz ? -1 : std::ptrdiff_t{nx} * (yy + std::ptrdiff_t{ny} * zz);
-      }
-      const std::ptrdiff_t ownRow = static_cast<std::ptrdiff_t>(row) * nx;
+      const int rowsNear = rowsAround(cy, cz, ny, nz, around9);
       for (int cx = 0; cx < nx; ++cx) {
-        const std::uint32_t m0 = cells.beginAt(ownRow + cx), m1 = cells.endAt(ownRow + cx);
+        const std::size_t own = static_cast<std::size_t>(row) * nx + cx;
+        const std::uint32_t m0 = cells.beginAt(own), m1 = cells.endAt(own);
         if (m0 == m1)
           continue;
-        count = 0;
-        take(m0, m1);
-        for (int o = 0; o < 13; ++o)
-          if (rowOf[o] >= 0) {
-            const std::size_t c = rowOf[o] + wrapCell(cx + kHalfStencil[o].dx, nx);
-            take(cells.beginAt(c), cells.endAt(c));
+        const int runs = windowsAround(cells, around9, rowsNear, own, cx, w);
+        // After a reorder a larger slot is a later place, so the candidates of sphere m0 + t
+        // start at t in the buffer, which begins at place m0 + 1.
+        const std::uint32_t from = sorted ? m0 + 1 : 0;
+        std::size_t count = 0;
+        for (int r = 0; r < runs; ++r)
+          count += w[r].end - std::min(w[r].end, std::max(w[r].begin, from));
+        if (count > slot.size()) {
+          const std::size_t grown = 2 * count;
+          slot.resize(grown), hit.resize(grown);
+          cx_.resize(grown), cy_.resize(grown), cz_.resize(grown), cim.resize(grown);
+        }
+        std::size_t t = 0;
+        for (int r = 0; r < runs; ++r)
+          for (std::uint32_t m = std::max(w[r].begin, from); m < w[r].end; ++m, ++t) {
+            const std::uint32_t b = slotOf[m];
+            slot[t] = b;
+            cx_[t] = x[b], cy_[t] = y[b], cz_[t] = z[b], cim[t] = im[b];
           }
+        // Room for every partner this cell's spheres can have, so the writes below need no
+        // checks.
+        if (used + (m1 - m0) * count > out.size())
+          out.resize(2 * (used + (m1 - m0) * count));
         const double *px = cx_.data(), *py = cy_.data(), *pz = cz_.data(), *pm = cim.data();
+        const std::uint32_t* ps = slot.data();
         std::uint32_t* h = hit.data();
-        const std::size_t own = m1 - m0;
-        // Room for every pair this cell can add, so the writes below need no checks.
-        if (used + 2 * own * count > out.size())
-          out.resize(2 * (used + 2 * own * count));
-        for (std::size_t p = 0; p < own; ++p) {
-          const double ax = px[p], ay = py[p], az = pz[p];
-          const bool aBed = pm[p] == 0.0;
+        for (std::uint32_t p = m0; p < m1; ++p) {
+          const std::uint32_t a = slotOf[p];
+          const double ax = x[a], ay = y[a], az = z[a];
+          const bool aBed = im[a] == 0.0;
+          const std::size_t q0 = sorted ? p - m0 : 0;
 #pragma omp simd
-          for (std::size_t q = p + 1; q < count; ++q) {
+          for (std::size_t q = q0; q < count; ++q) {
             const double ddx = box.wrapDx(ax - px[q]), ddy = box.wrapDy(ay - py[q]);
             const double ddz = az - pz[q];
-            h[q] = ddx * ddx + ddy * ddy + ddz * ddz < cut2 && !(aBed && pm[q] == 0.0);
+            h[q] = ddx * ddx + ddy * ddy + ddz * ddz < cut2 && !(aBed && pm[q] == 0.0) && ps[q] > a;
           }
-          const std::uint32_t a = slot[p];
-          std::uint32_t* w = out.data() + used;
-          for (std::size_t q = p + 1; q < count; ++q)
-            if (h[q]) {
-              w[0] = std::min(a, slot[q]);
-              w[1] = std::max(a, slot[q]);
-              w += 2;
-            }
-          used = static_cast<std::size_t>(w - out.data());
+          std::uint32_t* o = out.data() + used;
+          for (std::size_t q = q0; q < count; ++q)
+            if (h[q]) // rarely taken in a dilute flow, where a branch beats a branchless store
+              *o++ = ps[q];
+          where[p] = static_cast<std::uint32_t>(used);
+          partners[a] = static_cast<std::uint32_t>(o - (out.data() + used));
+          used = static_cast<std::size_t>(o - out.data());
         }
       }
     }
-    out.resize(used);
   }
 
-  // Canonical (i, j) order: a counting sort on i, then each i's few partners sorted by j. Each
-  // thread counts the pairs of some of the found parts by first member; the counts give each
-  // (first member, part) its run of the list, and the parts' pairs are written there. The j sort
-  // makes the result a function of the pair set alone, whatever the thread count.
+  // Canonical (i, j) order: first members ascending (each sphere's run placed by a prefix sum
+  // of the partner counts), partners ascending within a run (sorted here unless they were found
+  // so). The result is a function of the pair set alone, whatever the thread count.
+  const bool foundAscending = sorted && cells.rowMajor();
   std::vector<std::uint32_t>& begin = firstBegin; // kept: the history carry looks pairs up by it
-  auto& counts = scratch_.counts;
-  const std::size_t parts = found.size();
-  counts.resize(parts);
-  begin.assign(n + 1, 0u);
+  begin.resize(n + 1);
+  begin[0] = 0;
+  for (std::size_t a = 0; a < n; ++a)
+    begin[a + 1] = begin[a] + partners[a];
+  i.resize(begin[n]);
+  j.resize(begin[n]);
 #pragma omp parallel
   {
-    const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
-    for (std::size_t p = me; p < parts; p += team) {
-      counts[p].assign(n, 0u);
-      const auto& part = found[p];
-      for (std::size_t q = 0; q < part.size(); q += 2)
-        ++counts[p][part[q]];
-    }
-#pragma omp barrier
-    // Each part's count becomes its offset inside the run of its first member.
-    const IndexRange slots = threadShare(static_cast<std::ptrdiff_t>(n), 1);
-    for (std::ptrdiff_t a = slots.begin; a < slots.end; ++a) {
-      std::uint32_t sum = 0;
-      for (std::size_t p = 0; p < parts; ++p) {
-        const std::uint32_t c = counts[p][a];
-        counts[p][a] = sum;
-        sum += c;
-      }
-      begin[a + 1] = sum;
-    }
-#pragma omp barrier
-#pragma omp single
-    {
-      for (std::size_t a = 0; a < n; ++a)
-        begin[a + 1] += begin[a];
-      i.resize(begin[n]);
-      j.resize(begin[n]);
-    }
-    for (std::size_t p = me; p < parts; p += team) {
-      const auto& part = found[p];
-      auto& offset = counts[p];
-      for (std::size_t q = 0; q < part.size(); q += 2) {
-        const std::uint32_t a = part[q];
-        const std::uint32_t k = begin[a] + offset[a]++;
-        i[k] = a;
-        j[k] = part[q + 1];
+    const IndexRange share = threadShare(rowCount, 1);
+    for (std::ptrdiff_t row = share.begin; row < share.end; ++row) {
+      const std::uint32_t* part = found[rowPart[static_cast<std::size_t>(row)]].data();
+      for (int cx = 0; cx < nx; ++cx) {
+        const std::size_t own = static_cast<std::size_t>(row) * nx + cx;
+        for (std::uint32_t p = cells.beginAt(own); p < cells.endAt(own); ++p) {
+          const std::uint32_t a = slotOf[p], k0 = begin[a], k1 = begin[a + 1];
+          std::copy(part + where[p], part + where[p] + (k1 - k0), j.begin() + k0);
+          std::fill(i.begin() + k0, i.begin() + k1, a);
+          if (!foundAscending)
+            std::sort(j.begin() + k0, j.begin() + k1);
+        }
       }
     }
-#pragma omp barrier
-    for (std::ptrdiff_t a = slots.begin; a < slots.end; ++a)
-      std::sort(j.begin() + begin[a], j.begin() + begin[a + 1]);
   }
 
   blockSlots = blockSlotsFor(n);
@@ -180,7 +213,7 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
 
 std::size_t VerletList::bytes() const {
   return heapBytes(i, j, blockPairBegin, crossBegin, crossPairs, firstBegin, scratch_.crossPlace) +
-         heapBytes(scratch_.found) + heapBytes(scratch_.counts);
+         heapBytes(scratch_.found) + heapBytes(scratch_.partners, scratch_.where, scratch_.rowPart);
 }
 
 std::size_t VerletList::blockSlotsFor(std::size_t n) {

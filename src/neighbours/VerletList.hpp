@@ -52,8 +52,10 @@ private:
   // Kept between builds, so that a rebuild allocates (and page-faults) nothing new but the
   // few dozen candidates of a cell.
   struct BuildScratch {
-    std::vector<std::vector<std::uint32_t>> found; // per thread: (i, j) pairs, i < j
-    std::vector<std::vector<std::uint32_t>> counts; // per found part: pairs by first member
+    std::vector<std::vector<std::uint32_t>> found; // per thread: partners of its spheres
+    std::vector<std::uint32_t> partners;           // by slot: number of partners
+    std::vector<std::uint32_t> where;   // by cell-list place: start of its partners in found
+    std::vector<std::uint32_t> rowPart; // by row of cells: the thread part holding its partners
     // indexBlocks: per thread and destination block, where the thread's next cross pair goes
     std::vector<std::uint32_t> crossPlace;
   } scratch_;
