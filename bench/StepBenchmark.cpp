@@ -1,9 +1,10 @@
-// Benchmarks of the full step and its parts (the pair kernel alone evaluates without summing) on the paper's flowing chute, with counters that
-// compare across codes: particle-steps per second and ns per particle-step.
+// Benchmarks of the full step and its parts (the pair kernel alone evaluates without summing) on
+// the paper's flowing chute, with counters that compare across codes: particle-steps per second and
+// ns per particle-step.
 #include <benchmark/benchmark.h>
 
-#include "BenchmarkStates.hpp"
 #include "AccumulationBaselines.hpp"
+#include "BenchmarkStates.hpp"
 #include "kernels/PairForces.hpp"
 
 #include <cmath>
@@ -50,9 +51,10 @@ struct KernelInputs {
   const PeriodicBox& box() const { return sim.params().box; }
 };
 
-void BM_FullStep(benchmark::State& state) {
-  Simulation sim =
-      bench::tiledFlow(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+// The full step on tiling range(0) x range(1) of the flow state, with the cells in `order`.
+void fullStep(benchmark::State& state, CellOrder order) {
+  Simulation sim = bench::tiledFlow(static_cast<int>(state.range(0)),
+                                    static_cast<int>(state.range(1)), 1, order);
   const std::int64_t steps = 10;
   for (auto _ : state)
     sim.run(steps);
@@ -60,16 +62,19 @@ void BM_FullStep(benchmark::State& state) {
   state.counters["bytes_per_particle"] = bytesPerParticle(sim);
 }
 
-// The full step with the cells along the Morton curve instead of row by row (the default); the
-// same tilings as BM_FullStep.
+void BM_FullStep(benchmark::State& state) {
+  fullStep(state, CellOrder::Rows);
+}
+
+// The cells along the Morton curve instead of row by row (the default).
 void BM_FullStepMortonOrder(benchmark::State& state) {
-  Simulation sim = bench::tiledFlow(static_cast<int>(state.range(0)),
-                                    static_cast<int>(state.range(1)), 1, CellOrder::Morton);
-  const std::int64_t steps = 10;
-  for (auto _ : state)
-    sim.run(steps);
-  setCounters(state, sim, steps);
-  state.counters["bytes_per_particle"] = bytesPerParticle(sim);
+  fullStep(state, CellOrder::Morton);
+}
+
+// The larger tilings, N = 64 000, 512 000 and 2 000 000, a few iterations each.
+void largerTilings(benchmark::internal::Benchmark* b) {
+  b->Args({4, 2})->Args({8, 8})->Args({25, 10})->Unit(benchmark::kMillisecond)->UseRealTime();
+  b->Iterations(3);
 }
 
 // The full step at N = 8000 with the Morton reorder at every k-th rebuild only; k = range(0).
@@ -179,21 +184,9 @@ void BM_MortonReorder(benchmark::State& state) {
 
 // Tilings of the 20 x 10 d base: N = 8000, 64 000, 512 000 and 2 000 000 mobile spheres.
 BENCHMARK(BM_FullStep)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_FullStep)
-    ->Args({4, 2})
-    ->Args({8, 8})
-    ->Args({25, 10})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(3);
+BENCHMARK(BM_FullStep)->Apply(largerTilings);
 BENCHMARK(BM_FullStepMortonOrder)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_FullStepMortonOrder)
-    ->Args({4, 2})
-    ->Args({8, 8})
-    ->Args({25, 10})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(3);
+BENCHMARK(BM_FullStepMortonOrder)->Apply(largerTilings);
 BENCHMARK(BM_FullStepReorderEvery)
     ->Arg(1)
     ->Arg(4)
@@ -212,7 +205,12 @@ BENCHMARK(BM_ContactForcesPrecision)
     ->DenseRange(0, 1)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
-BENCHMARK(BM_NeighbourBuild)->ArgName("tiles")->Arg(1)->Arg(8)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_NeighbourBuild)
+    ->ArgName("tiles")
+    ->Arg(1)
+    ->Arg(8)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(BM_MortonReorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_MAIN();

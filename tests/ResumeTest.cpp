@@ -19,7 +19,9 @@ namespace fs = std::filesystem;
 
 namespace {
 using chute::test::slurp;
-fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_resume_", name); }
+fs::path scratch(const std::string& name) {
+  return chute::test::freshPath("chute_resume_", name);
+}
 
 // thermo.csv without its last column (steps per wall-clock second, which no rerun repeats).
 std::string thermoWithoutRate(const fs::path& p) {
@@ -35,8 +37,8 @@ const std::string kArgs = "--quiet --no-plots --set n=400 --set lx=5 --set ly=5 
                           "--set checkpoint_every=0.2 --set dump_every=0.5 --set analyze_every=0";
 
 int run(const std::string& args) {
-  const std::string cmd = std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args +
-                          " > /dev/null 2>&1";
+  const std::string cmd =
+      std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args + " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -66,7 +68,8 @@ TEST(Resume, AKilledRunResumesIntoTheSameStateBitForBit) {
     for (int k = 0; k < 600 && !fs::exists(cut / "checkpoint.chk"); ++k)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     ASSERT_TRUE(fs::exists(cut / "checkpoint.chk"));
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<>(0, 400)(rng)));
+    std::this_thread::sleep_for(
+        std::chrono::milliseconds(std::uniform_int_distribution<>(0, 400)(rng)));
     const pid_t pid = static_cast<pid_t>(std::stol(slurp(pidFile)));
     ASSERT_EQ(::kill(pid, SIGKILL), 0) << "the run ended before it could be killed";
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -113,6 +116,7 @@ TEST(Resume, QuickSweepRunsEveryStageAndResumesAfterAKill) {
   EXPECT_EQ(slurp(cut / "sweep.csv"), table);
 }
 
+namespace {
 // The samples of the average under way in a checkpoint's protocol state ("average N ..."), or
 // -1 when the file cannot be read (not written yet, or being replaced).
 long samplesInAverage(const fs::path& file) {
@@ -125,25 +129,53 @@ long samplesInAverage(const fs::path& file) {
   }
 }
 
+// One angle (24 deg, steady at once) with a 6 tau average and checkpoints every 0.5 tau, so that
+// some checkpoints fall inside the average.
+const std::string kAverageSweep =
+    "sweep --quick --quiet --no-plots --set n=500 --set lx=6 --set ly=6 "
+    "--set sweep_angles=24 --set sweep_min_angle=24 --set checkpoint_every=0.5 "
+    "--set average_time=6 --set steady_ke_drift=100 --set steady_phi_drift=1 "
+    "--set stiff_point=false";
+
+// Starts kAverageSweep into `out` and waits for its first checkpoint inside the average; returns
+// the number of samples that checkpoint holds (0 if none came).
+long startAndWaitForAnAverageCheckpoint(const fs::path& out, const fs::path& pidFile) {
+  if (startInBackground(kAverageSweep, out, pidFile) != 0)
+    return 0;
+  long samples = 0;
+  for (int k = 0; k < 6000 && samples <= 0; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    samples = samplesInAverage(out / "checkpoint.chk");
+  }
+  return samples;
+}
+
+// The table, final state and every analysis file of the angle, against the uninterrupted sweep's.
+void expectSameSweepAs(const fs::path& got, const fs::path& whole) {
+  EXPECT_EQ(slurp(got / "sweep.csv"), slurp(whole / "sweep.csv"));
+  EXPECT_EQ(slurp(got / "final.data"), slurp(whole / "final.data"));
+  const fs::path angle = "angle_24.00_flowing";
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(whole / angle)) {
+    EXPECT_TRUE(slurp(got / angle / e.path().filename()) == slurp(e.path()))
+        << e.path().filename() << " differs from the uninterrupted sweep's";
+    ++files;
+  }
+  EXPECT_GE(files, 10u);
+}
+
+} // namespace
+
 // A kill in the middle of an average: the checkpoint taken there carries the samples so far and
 // the accumulated analysis, and the resumed sweep finishes the same average, so that the table,
 // every analysis file of the angle and the final state equal those of an uninterrupted sweep.
 TEST(Resume, ASweepKilledInTheMiddleOfAnAverageContinuesItBitForBit) {
-  const std::string sweep = "sweep --quick --quiet --no-plots --set n=500 --set lx=6 --set ly=6 "
-                            "--set sweep_angles=24 --set sweep_min_angle=24 "
-                            "--set checkpoint_every=0.5 --set average_time=6 "
-                            "--set steady_ke_drift=100 --set steady_phi_drift=1 --set stiff_point=false";
   const fs::path whole = scratch("avg");
-  ASSERT_EQ(run(sweep + " --out " + whole.string()), 0);
+  ASSERT_EQ(run(kAverageSweep + " --out " + whole.string()), 0);
 
   const fs::path cut = scratch("avgcut");
   const fs::path pidFile = scratch("avgpid");
-  ASSERT_EQ(startInBackground(sweep, cut, pidFile), 0);
-  long samples = 0;
-  for (int k = 0; k < 6000 && samples <= 0; ++k) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    samples = samplesInAverage(cut / "checkpoint.chk");
-  }
+  const long samples = startAndWaitForAnAverageCheckpoint(cut, pidFile);
   ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0)
       << "the sweep ended before it could be killed";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -157,38 +189,20 @@ TEST(Resume, ASweepKilledInTheMiddleOfAnAverageContinuesItBitForBit) {
   ASSERT_LT(after, 30);
 
   ASSERT_EQ(run("resume --quiet --no-plots " + cut.string()), 0);
-  EXPECT_EQ(slurp(cut / "sweep.csv"), slurp(whole / "sweep.csv"));
-  EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
-  const fs::path angle = "angle_24.00_flowing";
-  std::size_t files = 0;
-  for (const auto& e : fs::directory_iterator(whole / angle)) {
-    EXPECT_TRUE(slurp(cut / angle / e.path().filename()) == slurp(e.path()))
-        << e.path().filename() << " differs from the uninterrupted sweep's";
-    ++files;
-  }
-  EXPECT_GE(files, 10u);
+  expectSameSweepAs(cut, whole);
 }
 
 // tools/carry-run.sh, which moves a sweep to another session without its dumps: stopped at a
 // checkpoint inside an average, saved, restored into a new folder and resumed, it ends with the
 // uninterrupted sweep's table, analysis files and final state.
 TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
-  const std::string sweep = "sweep --quick --quiet --no-plots --set n=500 --set lx=6 --set ly=6 "
-                            "--set sweep_angles=24 --set sweep_min_angle=24 "
-                            "--set checkpoint_every=0.5 --set average_time=6 "
-                            "--set steady_ke_drift=100 --set steady_phi_drift=1 --set stiff_point=false";
   const fs::path whole = scratch("carrywhole");
-  ASSERT_EQ(run(sweep + " --out " + whole.string()), 0);
+  ASSERT_EQ(run(kAverageSweep + " --out " + whole.string()), 0);
 
   const fs::path cut = scratch("carrycut"), carry = scratch("carried"),
                  restored = scratch("carryrestored");
-  ASSERT_EQ(startInBackground(sweep, cut, scratch("carrypid")), 0);
-  long samples = 0;
-  for (int k = 0; k < 6000 && samples <= 0; ++k) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    samples = samplesInAverage(cut / "checkpoint.chk");
-  }
-  ASSERT_GT(samples, 0) << "no checkpoint was taken inside the average";
+  ASSERT_GT(startAndWaitForAnAverageCheckpoint(cut, scratch("carrypid")), 0)
+      << "no checkpoint was taken inside the average";
   const std::string tool = std::string("bash ") + CHUTE_SOURCE_DIR + "/tools/carry-run.sh ";
   const fs::path log = scratch("carrylog");
   const auto sh = [&](const std::string& cmd) {
@@ -225,17 +239,8 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   fs::remove_all(restored);
   ASSERT_EQ(sh(tool + "restore " + carry.string() + " " + restored.string()), 0) << slurp(log);
   ASSERT_EQ(run("resume --quiet --no-plots " + restored.string()), 0);
-  EXPECT_EQ(slurp(restored / "sweep.csv"), slurp(whole / "sweep.csv"));
-  EXPECT_EQ(slurp(restored / "final.data"), slurp(whole / "final.data"));
+  expectSameSweepAs(restored, whole);
   EXPECT_EQ(thermoWithoutRate(restored / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
-  const fs::path angle = "angle_24.00_flowing";
-  std::size_t files = 0;
-  for (const auto& e : fs::directory_iterator(whole / angle)) {
-    EXPECT_TRUE(slurp(restored / angle / e.path().filename()) == slurp(e.path()))
-        << e.path().filename() << " differs from the uninterrupted sweep's";
-    ++files;
-  }
-  EXPECT_GE(files, 10u);
 
   const fs::path foreign = scratch("carryforeign");
   fs::create_directories(foreign);
