@@ -36,8 +36,8 @@ struct VerletList {
   std::size_t bytes() const; // heap memory held, build scratch included
   std::size_t blocks() const { return blockPairBegin.empty() ? 0 : blockPairBegin.size() - 1; }
 
-  // Rebuilds from a freshly sorted cell list: every pair closer than cutoff (nearest image).
-  // The result does not depend on the number of threads.
+  // Rebuilds from a freshly sorted or binned cell list: every pair closer than cutoff (nearest
+  // image), in canonical order. The result does not depend on the number of threads.
   void build(const ParticleStore& store, const PeriodicBox& box, const MortonCellList& cells,
              double cutoff);
   // Sorts the pairs (for n slots) into canonical order and indexes their blocks. The result is a
