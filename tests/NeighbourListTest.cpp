@@ -58,6 +58,12 @@ IdPairs listed(const ParticleStore& p, const VerletList& l) {
     got.insert({std::min(p.id[l.i[k]], p.id[l.j[k]]), std::max(p.id[l.i[k]], p.id[l.j[k]])});
   }
   EXPECT_EQ(got.size(), l.size()) << "a pair is listed twice";
+  // The pairs of first member a are [firstBegin[a], firstBegin[a + 1]).
+  EXPECT_EQ(l.firstBegin.size(), p.size() + 1);
+  EXPECT_EQ(l.firstBegin.back(), l.size());
+  for (std::size_t k = 0; k < l.size(); ++k)
+    EXPECT_TRUE(l.firstBegin[l.i[k]] <= k && k < l.firstBegin[l.i[k] + 1])
+        << "pair " << k << " is outside its first member's range";
   return got;
 }
 } // namespace

@@ -1,4 +1,4 @@
-// Morton-ordered cell binning of the particle store.
+// Cell binning of the particle store, sorted row by row or along the Morton curve.
 #include "neighbours/MortonCellList.hpp"
 
 #include <algorithm>
@@ -143,8 +143,8 @@ void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, do
   if (nx_ != rankNx_ || ny_ != rankNy_ || nz_ > rankNz_ || 2 * nz_ < rankNz_)
     rankCells();
   assignCells(store);
-  // Sorted by (Morton code of the cell, id): a counting sort on the cells' Morton ranks, then
-  // each cell's few spheres by id, so the order never depends on the previous slot order.
+  // Sorted by (rank of the cell in the cell order, id): a counting sort on the cells' ranks,
+  // then each cell's few spheres by id, so the order never depends on the previous slot order.
   std::vector<std::uint32_t>& start = rankStart_;
   start.assign(rank_.size() + 1, 0);
   for (std::size_t k = 0; k < n; ++k)

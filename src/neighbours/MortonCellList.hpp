@@ -64,8 +64,9 @@ private:
   }
   int nx_ = 0, ny_ = 0, nz_ = 0;
   double wx_ = 1, wy_ = 1, wz_ = 1, zlo_ = 0;
-  // Slot range of each cell, indexed by the row-major cell index; in slot order the cells
-  // follow the Morton curve, so the ranges are contiguous but not in row-major order.
+  // Place range in the list of each cell, indexed by the row-major cell index. The cells follow
+  // each other in the cell order (after a reorder) or row-major (after bin), empty cells
+  // included at their place, so cells consecutive in that order make one run of places.
   std::vector<std::uint32_t> first_, count_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> slots_; // identity after sortAndBin

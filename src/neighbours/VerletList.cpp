@@ -47,8 +47,8 @@ int rowsAround(int cy, int cz, int ny, int nz, std::size_t* rows) {
 // The 27 cells around cell `own` (column cx; 27 different cells: the box has at least 3 cells in
 // x and y) as runs of the cell list, cells that follow each other in the list merged into one
 // run. When the list is row-major (row order, or between reorders), each row of the 3 x 3 gives
-// one run, or two where x wraps, and the runs ascend. Along the Morton curve each cell is a run,
-// the cell itself first. Returns the number of runs.
+// one run, or two where x wraps (one again when nx = 3), and the runs ascend. Along the Morton
+// curve each cell is a run, the cell itself first. Returns the number of runs.
 int windowsAround(const MortonCellList& cells, const std::size_t* rows, int rowCount,
                   std::size_t own, int cx, Window* w) {
   const std::size_t nx = static_cast<std::size_t>(cells.nx());
@@ -256,7 +256,7 @@ void VerletList::indexBlocks(std::size_t n) {
   const int shift = std::countr_zero(block); // blocks are a power of two: slot >> shift
 
   // Blocks: the pairs whose first member lies in one run of block slots, contiguous in
-  // canonical order. Slots are Morton-ordered, so a block is a compact blob of the pile.
+  // canonical order. Slots are in cell order, so a block is a compact piece of the pile.
   const std::size_t blocks = (n + block - 1) / block;
   blockPairBegin.resize(blocks + 1);
   for (std::size_t b = 0; b <= blocks; ++b)
