@@ -223,6 +223,8 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   EXPECT_EQ(sh("flock -n " + (cut / ".chute.lock").string() + " true"), 0)
       << "the sweep must be stopped";
   ASSERT_TRUE(fs::exists(carry / "checkpoint.chk.gz")) << "checkpoints are carried gzipped";
+  EXPECT_TRUE(fs::exists(carry / "thermo.csv.gz") && !fs::exists(carry / "thermo.csv"))
+      << "thermo tables are carried gzipped";
   ASSERT_EQ(sh("gunzip -k " + (carry / "checkpoint.chk.gz").string()), 0);
   const auto carried = samplesInAverage(carry / "checkpoint.chk");
   ASSERT_GT(carried, 0);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Carries a chute run or sweep folder to another machine or session: its exact checkpoints
-# (gzipped), settings, time series and results, without the particle and contact dumps.
+# Carries a chute run or sweep folder to another machine or session: its exact checkpoints and
+# thermo tables (gzipped), settings and results, without the particle and contact dumps.
 #
 #   tools/carry-run.sh save [--stop] RUN_DIR CARRY_DIR   copy RUN_DIR's resumable state to CARRY_DIR
 #   tools/carry-run.sh restore CARRY_DIR RUN_DIR         make RUN_DIR from it; then chute resume RUN_DIR
@@ -100,8 +100,9 @@ save() {
   rm -rf "$tmp"
   mkdir -p "$tmp"
   tar -C "$dir" "${excludes[@]}" -cf - . | tar -C "$tmp" -xf -
-  # Checkpoints are stored gzipped (2.5 MB -> ~1.3 MB at N = 8000), so a carried run stays small.
-  find "$tmp" -name '*.chk' -exec gzip -9 {} +
+  # Checkpoints and thermo tables are stored gzipped (2.5 MB -> 1.3 MB and 1.9 MB -> 0.7 MB at
+  # N = 8000), so a carried run stays small.
+  find "$tmp" \( -name '*.chk' -o -name 'thermo.csv' \) -exec gzip -9 {} +
   local newest
   newest=$(find "$dir" -name checkpoint.chk -printf '%T@ %P\n' 2> /dev/null | sort -n | tail -1 |
     cut -d' ' -f2-)
@@ -128,7 +129,7 @@ restore() {
   mkdir -p "$(dirname "$dir")"
   cp -a "$carry" "$dir"
   rm -f "$dir/$marker"
-  find "$dir" -name '*.chk.gz' -exec gunzip {} +
+  find "$dir" \( -name '*.chk.gz' -o -name 'thermo.csv.gz' \) -exec gunzip {} +
   echo "carry-run: restored $dir; continue it with: chute resume $dir"
 }
 
