@@ -235,6 +235,14 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   EXPECT_FALSE(fs::exists(carry / "dump.lammpstrj"));
   EXPECT_FALSE(fs::exists(carry / "dump.contacts"));
 
+  // A damaged archive: the restore fails and leaves no half-restored folder.
+  const fs::path damaged = scratch("carrydamaged");
+  fs::copy(carry, damaged, fs::copy_options::recursive);
+  fs::resize_file(damaged / "checkpoint.chk.gz", 1000);
+  EXPECT_NE(sh(tool + "restore " + damaged.string() + " " + restored.string()), 0);
+  EXPECT_NE(slurp(log).find("checkpoint.chk.gz: damaged"), std::string::npos) << slurp(log);
+  EXPECT_FALSE(fs::exists(restored)) << "a failed restore leaves nothing behind";
+
   fs::create_directories(restored);
   EXPECT_NE(sh(tool + "restore " + carry.string() + " " + restored.string()), 0)
       << "restore must not write into an existing folder";

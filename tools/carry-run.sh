@@ -127,9 +127,19 @@ restore() {
   [[ -f "$carry/$marker" ]] || die "$carry: not a folder made by carry-run.sh save (no $marker)"
   [[ ! -e "$dir" ]] || die "$dir: exists; not overwritten (restore into a new folder)"
   mkdir -p "$(dirname "$dir")"
-  cp -a "$carry" "$dir"
-  rm -f "$dir/$marker"
-  find "$dir" \( -name '*.chk.gz' -o -name 'thermo.csv.gz' \) -exec gunzip {} +
+  # Unpacked beside the destination and moved into place only when whole, so a damaged archive
+  # leaves no half-restored run behind.
+  local tmp
+  tmp=$(mktemp -d "$(dirname "$dir")/.carry-restore.XXXXXX")
+  trap 'rm -rf "$tmp"' EXIT
+  cp -a "$carry/." "$tmp"
+  rm -f "$tmp/$marker"
+  local gz
+  while IFS= read -r -d '' gz; do
+    gunzip -q "$gz" 2> /dev/null || die "$carry/${gz#"$tmp"/}: damaged (not a whole gzip file)"
+  done < <(find "$tmp" \( -name '*.chk.gz' -o -name 'thermo.csv.gz' \) -print0)
+  mv "$tmp" "$dir"
+  trap - EXIT
   echo "carry-run: restored $dir; continue it with: chute resume $dir"
 }
 
