@@ -47,18 +47,29 @@ std::uint64_t stateHash(const Simulation& sim) {
 }
 } // namespace
 
-TEST(Determinism, StateAfter2000StepsIsBitwiseIdenticalForEveryThreadCount) {
+namespace {
+// The state hash after 2000 steps of `params` on the dense pile at 1, 2, 3, 4 and 8 threads;
+// `rebuilds` gets the number of neighbour rebuilds of the run.
+std::vector<std::uint64_t> hashesOverThreadCounts(const SimulationParams& params,
+                                                  std::int64_t& rebuilds) {
   const int saved = omp_get_max_threads();
   std::vector<std::uint64_t> hashes;
-  std::int64_t rebuilds = 0;
   for (int threads : {1, 2, 3, 4, 8}) {
     omp_set_num_threads(threads);
-    Simulation sim(test::densePile().params(), test::densePile().particles());
+    Simulation sim(params, test::densePile().particles());
     sim.run(2000);
     rebuilds = sim.rebuildCount();
     hashes.push_back(stateHash(sim));
   }
   omp_set_num_threads(saved);
+  return hashes;
+}
+} // namespace
+
+TEST(Determinism, StateAfter2000StepsIsBitwiseIdenticalForEveryThreadCount) {
+  std::int64_t rebuilds = 0;
+  const std::vector<std::uint64_t> hashes =
+      hashesOverThreadCounts(test::densePile().params(), rebuilds);
   EXPECT_GT(rebuilds, 3) << "the run must cross neighbour rebuilds and reorders";
   EXPECT_GE(test::densePile().pairs().blocks(), 4u) << "the sum must be shared between blocks";
   for (std::size_t k = 1; k < hashes.size(); ++k)
@@ -67,17 +78,10 @@ TEST(Determinism, StateAfter2000StepsIsBitwiseIdenticalForEveryThreadCount) {
 
 // The same with the cells along the Morton curve (cell_order = morton).
 TEST(Determinism, MortonOrderIsBitwiseIdenticalForEveryThreadCountToo) {
-  const int saved = omp_get_max_threads();
   SimulationParams params = test::densePile().params();
   params.cellOrder = CellOrder::Morton;
-  std::vector<std::uint64_t> hashes;
-  for (int threads : {1, 2, 3, 4, 8}) {
-    omp_set_num_threads(threads);
-    Simulation sim(params, test::densePile().particles());
-    sim.run(2000);
-    hashes.push_back(stateHash(sim));
-  }
-  omp_set_num_threads(saved);
+  std::int64_t rebuilds = 0;
+  const std::vector<std::uint64_t> hashes = hashesOverThreadCounts(params, rebuilds);
   for (std::size_t k = 1; k < hashes.size(); ++k)
     EXPECT_EQ(hashes[k], hashes[0]) << "thread count index " << k;
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -86,19 +87,21 @@ void MortonCellList::rankCells() {
   rankNy_ = ny_;
   rankNz_ = nz_ + nz_ / 4 + 1;
   const std::size_t cells = static_cast<std::size_t>(rankNx_) * rankNy_ * rankNz_;
+  rank_.resize(cells);
+  if (cellOrder_ == CellOrder::Rows) { // row-major: the rank is the index
+    std::iota(rank_.begin(), rank_.end(), 0u);
+    return;
+  }
   std::vector<std::pair<std::uint64_t, std::uint32_t>> code(cells);
   for (int cz = 0; cz < rankNz_; ++cz)
     for (int cy = 0; cy < rankNy_; ++cy)
       for (int cx = 0; cx < rankNx_; ++cx) {
         const std::size_t c = linear(cx, cy, cz);
-        code[c] = {cellOrder_ == CellOrder::Rows
-                       ? static_cast<std::uint64_t>(c) // row-major: the rank is the index
-                       : mortonCode(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy),
-                                    static_cast<std::uint32_t>(cz)),
+        code[c] = {mortonCode(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy),
+                              static_cast<std::uint32_t>(cz)),
                    static_cast<std::uint32_t>(c)};
       }
   std::sort(code.begin(), code.end());
-  rank_.resize(cells);
   for (std::size_t r = 0; r < cells; ++r)
     rank_[code[r].second] = static_cast<std::uint32_t>(r);
 }
