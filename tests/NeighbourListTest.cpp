@@ -10,6 +10,8 @@
 #include <set>
 #include <tuple>
 
+#include <omp.h>
+
 #include "BruteForceReference.hpp"
 #include "TestSystems.hpp"
 
@@ -111,6 +113,68 @@ TEST(NeighbourList, HoldsExactlyThePairsWithinTheCutoff) {
     ASSERT_GT(gasPairs.size(), 1000u);
     EXPECT_EQ(listed(gas, list), gasPairs);
   }
+}
+
+// The same check where the earlier test leaves gaps: one cell list used in turn for piles of
+// different heights (its cached rank table must follow the grid, taller and shorter), binning
+// without a sort after a shuffle in a box 3 cells wide, and every thread count, which must give
+// the same list array for array, not only the same pair set.
+TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
+  const int saved = omp_get_max_threads();
+  for (const CellOrder cellOrder : {CellOrder::Rows, CellOrder::Morton}) {
+    SCOPED_TRACE(cellOrder == CellOrder::Rows ? "row order" : "Morton order");
+    const double cutoff = 1.1;
+    const PeriodicBox narrow{3.4, 3.35};
+    MortonCellList cells(cellOrder);
+    VerletList list;
+    std::mt19937 rng(5);
+    for (const double height : {6.0, 14.0, 3.0}) {
+      SCOPED_TRACE(height);
+      ParticleStore gas;
+      std::uniform_real_distribution<double> u(-0.5, 1.5), w(0.0, 1.0);
+      const int n = static_cast<int>(70 * height);
+      for (int k = 0; k < n; ++k)
+        gas.add(k, k % 5 == 0 ? ParticleType::Bed : ParticleType::Mobile, narrow.lx * u(rng),
+                narrow.ly * u(rng), height * w(rng));
+      const ParticleStore unsorted = gas;
+      omp_set_num_threads(1);
+      cells.sortAndBin(gas, narrow, cutoff);
+      ASSERT_EQ(cells.nx(), 3);
+      const IdPairs expected = pairsWithin(gas, narrow, cutoff); // positions now folded
+      ASSERT_GT(expected.size(), 100u * height);
+      list.build(gas, narrow, cells, cutoff);
+      EXPECT_EQ(listed(gas, list), expected);
+      const VerletList one = list;
+      const auto sortedIds = gas.id;
+
+      for (const int threads : {2, 3, 4}) {
+        SCOPED_TRACE(threads);
+        omp_set_num_threads(threads);
+        gas = unsorted;
+        cells.sortAndBin(gas, narrow, cutoff);
+        list.build(gas, narrow, cells, cutoff);
+        EXPECT_EQ(gas.id, sortedIds) << "the sort must not depend on the thread count";
+        EXPECT_EQ(list.i, one.i);
+        EXPECT_EQ(list.j, one.j);
+        EXPECT_EQ(list.firstBegin, one.firstBegin);
+        EXPECT_EQ(list.blockPairBegin, one.blockPairBegin);
+        EXPECT_EQ(list.crossPairs, one.crossPairs);
+      }
+
+      std::vector<std::uint32_t> order(gas.size());
+      std::iota(order.begin(), order.end(), 0u);
+      std::shuffle(order.begin(), order.end(), rng);
+      gas.permute(order);
+      for (const int threads : {1, 2, 3}) {
+        SCOPED_TRACE(threads);
+        omp_set_num_threads(threads);
+        cells.bin(gas, narrow, cutoff);
+        list.build(gas, narrow, cells, cutoff);
+        EXPECT_EQ(listed(gas, list), expected) << "binned without a sort";
+      }
+    }
+  }
+  omp_set_num_threads(saved);
 }
 
 TEST(NeighbourList, SameContactsAndTrajectoryAsBruteForceAcrossRebuilds) {
