@@ -171,14 +171,22 @@ void BM_NeighbourBuild(benchmark::State& state) {
   setCounters(state, in.sim, 1);
 }
 
-void BM_MortonReorder(benchmark::State& state) {
+void reorder(benchmark::State& state, CellOrder order) {
   KernelInputs in;
-  MortonCellList cells;
+  MortonCellList cells(order);
   for (auto _ : state) {
     cells.sortAndBin(in.store, in.box(), 1.0 + in.sim.params().skin);
     benchmark::DoNotOptimize(in.store.x.data());
   }
   setCounters(state, in.sim, 1);
+}
+
+// The reorder in the default row order, and along the Morton curve.
+void BM_Reorder(benchmark::State& state) {
+  reorder(state, CellOrder::Rows);
+}
+void BM_MortonReorder(benchmark::State& state) {
+  reorder(state, CellOrder::Morton);
 }
 } // namespace
 
@@ -211,6 +219,7 @@ BENCHMARK(BM_NeighbourBuild)
     ->Arg(8)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+BENCHMARK(BM_Reorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_MortonReorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_MAIN();

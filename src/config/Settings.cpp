@@ -35,7 +35,7 @@ std::vector<SettingSpec> makeSpecs() {
       {"damping", K::Real, "0", "sqrt(g/d)", "global viscous damping of mobile spheres", 0, kInf},
       {"skin", K::Real, "0.1", "d", "Verlet list skin", 0, 1, true},
       {"reorder_every", K::Integer, "1", "rebuilds",
-       "Morton-reorder the particles at every k-th neighbour rebuild", 1, 1.0e6},
+       "reorder the particles into the cell order at every k-th neighbour rebuild", 1, 1.0e6},
       {"cell_order", K::Choice, "rows", "",
        "order of the cells in memory at a reorder: morton (Z-order curve) or rows (row-major: x "
        "fastest, then y, then z)",
