@@ -93,6 +93,10 @@ TEST(CommandLine, BadConfigFilesAndDataFilesNameTheFile) {
                      "frobnicate");
   expectOneLineError(runChute("run " + (dir / "broken.toml").string() + " --out " + out.string()),
                      "broken.toml");
+  expectOneLineError(runChute("run " + (dir / "absent.toml").string() + " --out " + out.string()),
+                     "absent.toml");
+  expectOneLineError(runChute("run --frobnicate --out " + out.string()), "--frobnicate");
+  expectOneLineError(runChute("resume"), "run_dir");
   expectOneLineError(runChute("run --set init=" + (dir / "missing.data").string() + " --out " +
                               out.string()),
                      "missing.data");

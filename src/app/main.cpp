@@ -121,7 +121,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version print their text and succeed; a bad command line is one line, like
+    // every other error.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success))
+      return app.exit(e);
+    fmt::print(stderr, "chute: error: {} (chute --help lists the commands and options)\n",
+               e.what());
+    return 2;
   }
 
   try {
