@@ -6,6 +6,7 @@
 
 #include <omp.h>
 
+#include "OmpThreads.hpp"
 #include "TestSystems.hpp"
 
 using namespace chute;
@@ -52,16 +53,15 @@ namespace {
 // `rebuilds` gets the number of neighbour rebuilds of the run.
 std::vector<std::uint64_t> hashesOverThreadCounts(const SimulationParams& params,
                                                   std::int64_t& rebuilds) {
-  const int saved = omp_get_max_threads();
+  const test::OmpThreads restore(omp_get_max_threads());
   std::vector<std::uint64_t> hashes;
   for (int threads : {1, 2, 3, 4, 8}) {
-    omp_set_num_threads(threads);
+    restore.set(threads);
     Simulation sim(params, test::densePile().particles());
     sim.run(2000);
     rebuilds = sim.rebuildCount();
     hashes.push_back(stateHash(sim));
   }
-  omp_set_num_threads(saved);
   return hashes;
 }
 } // namespace

@@ -15,8 +15,8 @@
 #include <string>
 
 #include <fmt/format.h>
-#include <omp.h>
 
+#include "OmpThreads.hpp"
 #include "io/LammpsData.hpp"
 #include "io/LammpsDeck.hpp"
 #include "model/Units.hpp"
@@ -211,18 +211,6 @@ std::uint64_t pairKey(std::int32_t a, std::int32_t b) {
          static_cast<std::uint32_t>(std::max(a, b));
 }
 
-// Sets OpenMP's thread count for a scope.
-class OmpThreads {
-public:
-  explicit OmpThreads(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
-  ~OmpThreads() { omp_set_num_threads(saved_); }
-  OmpThreads(const OmpThreads&) = delete;
-  OmpThreads& operator=(const OmpThreads&) = delete;
-
-private:
-  int saved_;
-};
-
 // Writes `initial` to a data file, runs LAMMPS on it with the deck chute writes for p (with
 // k_n scaled by lammpsKnFactor, 1 for the true deck), runs chute from the same file, compares.
 CrossCheck crossCheck(const std::string& label, SimulationParams p, const ParticleStore& initial,
@@ -344,7 +332,7 @@ void expectAgreement(const CrossCheck& c) {
 TEST(LammpsCrossCheck, HertzAgreesToRoundOff) {
   if (!haveLammps())
     GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
-  OmpThreads one(1);
+  const test::OmpThreads one(1);
   expectAgreement(
       crossCheck("Hertz", chuteParams(ContactModel::Hertz), densePile(ContactModel::Hertz), 1.0));
 }
@@ -352,7 +340,7 @@ TEST(LammpsCrossCheck, HertzAgreesToRoundOff) {
 TEST(LammpsCrossCheck, HookeAgreesToRoundOff) {
   if (!haveLammps())
     GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
-  OmpThreads one(1);
+  const test::OmpThreads one(1);
   expectAgreement(
       crossCheck("Hooke", chuteParams(ContactModel::Hooke), densePile(ContactModel::Hooke), 1.0));
 }
@@ -362,7 +350,7 @@ TEST(LammpsCrossCheck, HookeAgreesToRoundOff) {
 TEST(LammpsCrossCheck, HertzWithTangentialDampingAgreesToRoundOff) {
   if (!haveLammps())
     GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
-  OmpThreads one(1);
+  const test::OmpThreads one(1);
   SimulationParams p = chuteParams(ContactModel::Hertz);
   p.contact.gammaT = 0.5 * p.contact.gammaN;
   expectAgreement(crossCheck("Hertz, gamma_t = gamma_n/2", p, densePile(ContactModel::Hertz), 1.0));
@@ -373,7 +361,7 @@ TEST(LammpsCrossCheck, HertzWithTangentialDampingAgreesToRoundOff) {
 TEST(LammpsCrossCheck, UndoubledHertzStiffnessIsDetected) {
   if (!haveLammps())
     GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
-  OmpThreads one(1);
+  const test::OmpThreads one(1);
   const CrossCheck c = crossCheck("Hertz, LAMMPS k_n not doubled", chuteParams(ContactModel::Hertz),
                                   densePile(ContactModel::Hertz), 0.5);
   EXPECT_GT(c.start.f, 1e6 * kTolF);

@@ -13,6 +13,7 @@
 #include <omp.h>
 
 #include "BruteForceReference.hpp"
+#include "OmpThreads.hpp"
 #include "TestSystems.hpp"
 
 using namespace chute;
@@ -120,7 +121,7 @@ TEST(NeighbourList, HoldsExactlyThePairsWithinTheCutoff) {
 // without a sort after a shuffle in a box 3 cells wide, and every thread count, which must give
 // the same list array for array, not only the same pair set.
 TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
-  const int saved = omp_get_max_threads();
+  const test::OmpThreads threads(omp_get_max_threads());
   for (const CellOrder cellOrder : {CellOrder::Rows, CellOrder::Morton}) {
     SCOPED_TRACE(cellOrder == CellOrder::Rows ? "row order" : "Morton order");
     const double cutoff = 1.1;
@@ -137,7 +138,7 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
         gas.add(k, k % 5 == 0 ? ParticleType::Bed : ParticleType::Mobile, narrow.lx * u(rng),
                 narrow.ly * u(rng), height * w(rng));
       const ParticleStore unsorted = gas;
-      omp_set_num_threads(1);
+      threads.set(1);
       cells.sortAndBin(gas, narrow, cutoff);
       ASSERT_EQ(cells.nx(), 3);
       const IdPairs expected = pairsWithin(gas, narrow, cutoff); // positions now folded
@@ -147,9 +148,9 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
       const VerletList one = list;
       const auto sortedIds = gas.id;
 
-      for (const int threads : {2, 3, 4}) {
-        SCOPED_TRACE(threads);
-        omp_set_num_threads(threads);
+      for (const int t : {2, 3, 4}) {
+        SCOPED_TRACE(t);
+        threads.set(t);
         gas = unsorted;
         cells.sortAndBin(gas, narrow, cutoff);
         list.build(gas, narrow, cells, cutoff);
@@ -165,16 +166,15 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
       std::iota(order.begin(), order.end(), 0u);
       std::shuffle(order.begin(), order.end(), rng);
       gas.permute(order);
-      for (const int threads : {1, 2, 3}) {
-        SCOPED_TRACE(threads);
-        omp_set_num_threads(threads);
+      for (const int t : {1, 2, 3}) {
+        SCOPED_TRACE(t);
+        threads.set(t);
         cells.bin(gas, narrow, cutoff);
         list.build(gas, narrow, cells, cutoff);
         EXPECT_EQ(listed(gas, list), expected) << "binned without a sort";
       }
     }
   }
-  omp_set_num_threads(saved);
 }
 
 TEST(NeighbourList, SameContactsAndTrajectoryAsBruteForceAcrossRebuilds) {
