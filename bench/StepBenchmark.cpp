@@ -77,7 +77,7 @@ void largerTilings(benchmark::internal::Benchmark* b) {
   b->Iterations(3);
 }
 
-// The full step at N = 8000 with the Morton reorder at every k-th rebuild only; k = range(0).
+// The full step at N = 8000 with the reorder at every k-th rebuild only; k = range(0).
 // Runs long enough (2000 steps) to cross several rebuilds.
 void BM_FullStepReorderEvery(benchmark::State& state) {
   Simulation sim = bench::tiledFlow(1, 1, static_cast<int>(state.range(0)));

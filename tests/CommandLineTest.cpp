@@ -93,10 +93,16 @@ TEST(CommandLine, BadConfigFilesAndDataFilesNameTheFile) {
                      "frobnicate");
   expectOneLineError(runChute("run " + (dir / "broken.toml").string() + " --out " + out.string()),
                      "broken.toml");
-  expectOneLineError(runChute("run " + (dir / "absent.toml").string() + " --out " + out.string()),
-                     "absent.toml");
-  expectOneLineError(runChute("run --frobnicate --out " + out.string()), "--frobnicate");
-  expectOneLineError(runChute("resume"), "run_dir");
+  // What the command-line parser rejects exits 2, the rest 1.
+  for (const auto& [args, mention] :
+       {std::pair<std::string, std::string>{
+            "run " + (dir / "absent.toml").string() + " --out " + out.string(), "absent.toml"},
+        {"run --frobnicate --out " + out.string(), "--frobnicate"},
+        {"resume", "run_dir"}}) {
+    const Result r = runChute(args);
+    expectOneLineError(r, mention);
+    EXPECT_EQ(r.exitCode, 2) << args;
+  }
   expectOneLineError(runChute("run --set init=" + (dir / "missing.data").string() + " --out " +
                               out.string()),
                      "missing.data");
@@ -133,6 +139,12 @@ TEST(CommandLine, ABlownUpSimulationStopsWithAnError) {
                             (dir / "overlap.data").string() + " --out " + out.string());
   expectOneLineError(r, "blew up");
   EXPECT_TRUE(fs::exists(out / "thermo.csv")) << "what was written before the failure is kept";
+}
+
+TEST(CommandLine, VersionPrintsTheVersion) {
+  const Result r = runChute("--version");
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.out, std::string("chute ") + CHUTE_VERSION + "\n");
 }
 
 TEST(CommandLine, HelpListsEverySettingWithUnitAndDefault) {

@@ -141,6 +141,7 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
       threads.set(1);
       cells.sortAndBin(gas, narrow, cutoff);
       ASSERT_EQ(cells.nx(), 3);
+      ASSERT_EQ(cells.ny(), 3);
       const IdPairs expected = pairsWithin(gas, narrow, cutoff); // positions now folded
       ASSERT_GT(expected.size(), 100u * height);
       list.build(gas, narrow, cells, cutoff);
@@ -158,7 +159,9 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
         EXPECT_EQ(list.i, one.i);
         EXPECT_EQ(list.j, one.j);
         EXPECT_EQ(list.firstBegin, one.firstBegin);
+        EXPECT_EQ(list.blockSlots, one.blockSlots);
         EXPECT_EQ(list.blockPairBegin, one.blockPairBegin);
+        EXPECT_EQ(list.crossBegin, one.crossBegin);
         EXPECT_EQ(list.crossPairs, one.crossPairs);
       }
 
@@ -166,12 +169,22 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
       std::iota(order.begin(), order.end(), 0u);
       std::shuffle(order.begin(), order.end(), rng);
       gas.permute(order);
+      VerletList binnedOne;
       for (const int t : {1, 2, 3}) {
         SCOPED_TRACE(t);
         threads.set(t);
         cells.bin(gas, narrow, cutoff);
         list.build(gas, narrow, cells, cutoff);
-        EXPECT_EQ(listed(gas, list), expected) << "binned without a sort";
+        if (t == 1) {
+          EXPECT_EQ(listed(gas, list), expected) << "binned without a sort";
+          binnedOne = list;
+          continue;
+        }
+        EXPECT_EQ(list.i, binnedOne.i);
+        EXPECT_EQ(list.j, binnedOne.j);
+        EXPECT_EQ(list.firstBegin, binnedOne.firstBegin);
+        EXPECT_EQ(list.crossBegin, binnedOne.crossBegin);
+        EXPECT_EQ(list.crossPairs, binnedOne.crossPairs);
       }
     }
   }

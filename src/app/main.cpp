@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
                "Without a command, runs the default job: bed, pile, flow at theta = 24 deg."};
   app.footer("\nSettings (config file keys and --set KEY=VALUE):\n" + chute::Settings::helpTable());
   app.require_subcommand(0, 1);
+  app.set_version_flag("--version", std::string("chute ") + CHUTE_VERSION);
 
   std::string config, out;
   std::vector<std::string> sets;

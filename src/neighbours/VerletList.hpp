@@ -23,10 +23,11 @@ struct VerletList {
   // leaves that member's share to the second member's block, in a second pass: the cross pairs
   // reaching into block b are crossPairs[crossBegin[b] .. crossBegin[b+1]), ascending.
   // Pairs are in canonical (i, j) order. The block size depends on the number of slots alone
-  // (not on the thread count), so it fixes every summation order; in either cell order a block is a
-  // compact part of the pile (a slab of cell layers in row order, a blob along the Morton
-  // curve) whose data stay in cache. Small systems get smaller blocks, so that there are
-  // at least 16 to share between threads.
+  // (not on the thread count), so it fixes every summation order. Slots are in cell order, so a
+  // block is a compact piece of the pile whose data stay in cache: whole rows of cells in row
+  // order (about two cell layers in the 20 x 10 d box, a strip of rows in wider ones), a blob
+  // along the Morton curve. Small systems get smaller blocks, so that there are at least 16 to
+  // share between threads.
   static std::size_t blockSlotsFor(std::size_t n);
   std::size_t blockSlots = 512;
   std::vector<std::uint32_t> blockPairBegin, crossBegin, crossPairs;
