@@ -171,14 +171,21 @@ void BM_NeighbourBuild(benchmark::State& state) {
   setCounters(state, in.sim, 1);
 }
 
+// Each iteration reorders the store as a rebuild finds it: sorted in `order` at the last rebuild,
+// moved since. (Sorting the same store again would time an already sorted one.)
 void reorder(benchmark::State& state, CellOrder order) {
-  KernelInputs in;
+  const Simulation sim = bench::tiledFlow(1, 1, 1, order);
+  const ParticleStore moved = sim.particles();
+  ParticleStore store;
   MortonCellList cells(order);
   for (auto _ : state) {
-    cells.sortAndBin(in.store, in.box(), 1.0 + in.sim.params().skin);
-    benchmark::DoNotOptimize(in.store.x.data());
+    state.PauseTiming();
+    store = moved;
+    state.ResumeTiming();
+    cells.sortAndBin(store, sim.params().box, 1.0 + sim.params().skin);
+    benchmark::DoNotOptimize(store.x.data());
   }
-  setCounters(state, in.sim, 1);
+  setCounters(state, sim, 1);
 }
 
 // The reorder in the default row order, and along the Morton curve.
