@@ -194,7 +194,7 @@ TEST(Resume, ASweepKilledInTheMiddleOfAnAverageContinuesItBitForBit) {
 
 // tools/carry-run.sh, which moves a sweep to another session without its dumps: stopped at a
 // checkpoint inside an average, saved, restored into a new folder and resumed, it ends with the
-// uninterrupted sweep's table, analysis files and final state.
+// uninterrupted sweep's table, analysis files and final state; carried in parts, it is joined back.
 TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   const fs::path whole = scratch("carrywhole");
   ASSERT_EQ(run(kAverageSweep + " --out " + whole.string()), 0);
@@ -251,6 +251,40 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   ASSERT_EQ(run("resume --quiet --no-plots " + restored.string()), 0);
   expectSameSweepAs(restored, whole);
   EXPECT_EQ(thermoWithoutRate(restored / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
+
+  // Carried in parts: a file still larger than CARRY_PART_BYTES once gzipped is split, and the
+  // restore joins the parts into the very files of the run, or refuses a set with one missing.
+  const fs::path parts = scratch("carryparts"), joined = scratch("carryjoined");
+  ASSERT_EQ(sh("CARRY_PART_BYTES=16384 " + tool + "save " + cut.string() + " " + parts.string()), 0)
+      << slurp(log);
+  EXPECT_FALSE(fs::exists(parts / "checkpoint.chk.gz"));
+  EXPECT_TRUE(fs::exists(parts / "checkpoint.chk.gz.part-001")) << "the checkpoint is split";
+  for (const auto& e : fs::recursive_directory_iterator(parts)) {
+    if (e.is_regular_file()) {
+      EXPECT_LE(fs::file_size(e.path()), 16384u) << e.path();
+    }
+  }
+  const fs::path partless = scratch("carrypartless");
+  fs::copy(parts, partless, fs::copy_options::recursive);
+  fs::remove(partless / "checkpoint.chk.gz.part-001");
+  EXPECT_NE(sh(tool + "restore " + partless.string() + " " + joined.string()), 0);
+  EXPECT_NE(slurp(log).find("checkpoint.chk.gz.part-001: missing"), std::string::npos)
+      << slurp(log);
+  EXPECT_FALSE(fs::exists(joined)) << "a failed restore leaves nothing behind";
+  const fs::path altered = scratch("carryaltered");
+  fs::copy(parts, altered, fs::copy_options::recursive);
+  {
+    std::fstream part(altered / "checkpoint.chk.gz.part-000", std::ios::in | std::ios::out);
+    part.seekp(100);
+    part.put('x');
+  }
+  EXPECT_NE(sh(tool + "restore " + altered.string() + " " + joined.string()), 0);
+  EXPECT_NE(slurp(log).find("checkpoint.chk.gz.part-*: damaged"), std::string::npos) << slurp(log);
+  EXPECT_FALSE(fs::exists(joined));
+  ASSERT_EQ(sh(tool + "restore " + parts.string() + " " + joined.string()), 0) << slurp(log);
+  EXPECT_TRUE(slurp(joined / "checkpoint.chk") == slurp(cut / "checkpoint.chk"));
+  EXPECT_TRUE(slurp(joined / "thermo.csv") == slurp(cut / "thermo.csv"));
+  EXPECT_FALSE(fs::exists(joined / "checkpoint.chk.gz.part-000"));
 
   const fs::path foreign = scratch("carryforeign");
   fs::create_directories(foreign);

@@ -11,11 +11,16 @@
 # thermo.csv carries on and a sweep's averages live in its checkpoints; its dumps hold only the
 # frames written after the restore. A plain `chute run` whose in-run analysis reads its samples
 # back from the dumps (it has dump.contacts) keeps both dumps, so its analysis stays whole.
+# A file still larger than CARRY_PART_BYTES (default 1000000) once gzipped is carried in parts
+# (NAME.part-000, ...) with its checksum in CARRIED, so that no tracked file grows past what a
+# repository takes well; restore joins and checks them.
 set -euo pipefail
 
 die() { echo "carry-run: $*" >&2; exit 1; }
 usage() { die "usage: tools/carry-run.sh save [--stop] RUN_DIR CARRY_DIR | restore CARRY_DIR RUN_DIR"; }
 readonly marker=CARRIED
+readonly partBytes=${CARRY_PART_BYTES:-1000000}
+[[ "$partBytes" =~ ^[1-9][0-9]*$ ]] || die "CARRY_PART_BYTES=$partBytes: expected a whole number of bytes"
 command -v flock > /dev/null || die "flock not found (Debian package util-linux)"
 
 locks() { find "$1" -name .chute.lock -ignore_readdir_race 2> /dev/null || true; }
@@ -103,6 +108,13 @@ save() {
   # Checkpoints and thermo tables are stored gzipped (2.5 MB -> 1.3 MB and 1.9 MB -> 0.7 MB at
   # N = 8000), so a carried run stays small.
   find "$tmp" \( -name '*.chk' -o -name 'thermo.csv' \) -exec gzip -9 {} +
+  local big splits=()
+  while IFS= read -r -d '' big; do
+    split -b "$partBytes" -d -a 3 -- "$big" "$big.part-"
+    splits+=("split: $(sha256sum < "$big" | cut -d' ' -f1) $(stat -c %s "$big") \
+$(find "$big".part-* | wc -l) ${big#"$tmp"/}")
+    rm -- "$big"
+  done < <(find "$tmp" -type f -size +"$partBytes"c -print0)
   local newest
   newest=$(find "$dir" -name checkpoint.chk -printf '%T@ %P\n' 2> /dev/null | sort -n | tail -1 |
     cut -d' ' -f2-)
@@ -114,6 +126,7 @@ save() {
     else
       echo "no checkpoint: the run had finished; nothing to resume"
     fi
+    ((${#splits[@]} == 0)) || printf '%s\n' "${splits[@]}"
   } > "$tmp/$marker"
   rm -rf "$carry"
   mv "$tmp" "$carry"
@@ -134,6 +147,23 @@ restore() {
   trap 'rm -rf "$tmp"' EXIT
   cp -a "$carry/." "$tmp"
   rm -f "$tmp/$marker"
+  local sum bytes parts name rest
+  while read -r sum bytes parts name; do
+    [[ "$parts" =~ ^[0-9]+$ && -n "$name" ]] || die "$carry/$marker: damaged split line"
+    local i part
+    : > "$tmp/$name"
+    for ((i = 0; i < parts; ++i)); do
+      part=$(printf '%s.part-%03d' "$tmp/$name" "$i")
+      [[ -f "$part" ]] || die "$carry/${part#"$tmp"/}: missing (one of $parts parts of $name)"
+      cat -- "$part" >> "$tmp/$name"
+      rm -- "$part"
+    done
+    [[ "$(stat -c %s "$tmp/$name")" == "$bytes" &&
+      "$(sha256sum < "$tmp/$name" | cut -d' ' -f1)" == "$sum" ]] ||
+      die "$carry/$name.part-*: damaged (joined, they do not give the file that was saved)"
+  done < <(sed -n 's/^split: //p' "$carry/$marker")
+  rest=$(find "$tmp" -name '*.part-[0-9][0-9][0-9]' -print -quit)
+  [[ -z "$rest" ]] || die "$carry/${rest#"$tmp"/}: a part that $marker does not list"
   local gz
   while IFS= read -r -d '' gz; do
     gunzip -q "$gz" 2> /dev/null || die "$carry/${gz#"$tmp"/}: damaged (not a whole gzip file)"
