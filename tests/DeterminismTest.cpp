@@ -53,7 +53,7 @@ namespace {
 // `rebuilds` gets the number of neighbour rebuilds of the run.
 std::vector<std::uint64_t> hashesOverThreadCounts(const SimulationParams& params,
                                                   std::int64_t& rebuilds) {
-  const test::OmpThreads restore(omp_get_max_threads());
+  test::OmpThreads restore(omp_get_max_threads());
   std::vector<std::uint64_t> hashes;
   for (int threads : {1, 2, 3, 4, 8}) {
     restore.set(threads);

@@ -69,6 +69,18 @@ IdPairs listed(const ParticleStore& p, const VerletList& l) {
         << "pair " << k << " is outside its first member's range";
   return got;
 }
+
+// Two lists equal array for array: pairs, blocks and the cross shares.
+void expectSameList(const VerletList& got, const VerletList& want) {
+  EXPECT_EQ(got.i, want.i);
+  EXPECT_EQ(got.j, want.j);
+  EXPECT_EQ(got.firstBegin, want.firstBegin);
+  EXPECT_EQ(got.blockSlots, want.blockSlots);
+  EXPECT_EQ(got.blockPairBegin, want.blockPairBegin);
+  EXPECT_EQ(got.crossBegin, want.crossBegin);
+  EXPECT_EQ(got.crossPairs, want.crossPairs);
+}
+
 } // namespace
 
 // The list against a test of every pair, for both cell orders: in a settled pile (sorted, and
@@ -121,7 +133,7 @@ TEST(NeighbourList, HoldsExactlyThePairsWithinTheCutoff) {
 // without a sort after a shuffle in a box 3 cells wide, and every thread count, which must give
 // the same list array for array, not only the same pair set.
 TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
-  const test::OmpThreads threads(omp_get_max_threads());
+  test::OmpThreads threads(omp_get_max_threads());
   for (const CellOrder cellOrder : {CellOrder::Rows, CellOrder::Morton}) {
     SCOPED_TRACE(cellOrder == CellOrder::Rows ? "row order" : "Morton order");
     const double cutoff = 1.1;
@@ -156,13 +168,7 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
         cells.sortAndBin(gas, narrow, cutoff);
         list.build(gas, narrow, cells, cutoff);
         EXPECT_EQ(gas.id, sortedIds) << "the sort must not depend on the thread count";
-        EXPECT_EQ(list.i, one.i);
-        EXPECT_EQ(list.j, one.j);
-        EXPECT_EQ(list.firstBegin, one.firstBegin);
-        EXPECT_EQ(list.blockSlots, one.blockSlots);
-        EXPECT_EQ(list.blockPairBegin, one.blockPairBegin);
-        EXPECT_EQ(list.crossBegin, one.crossBegin);
-        EXPECT_EQ(list.crossPairs, one.crossPairs);
+        expectSameList(list, one);
       }
 
       std::vector<std::uint32_t> order(gas.size());
@@ -180,11 +186,7 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
           binnedOne = list;
           continue;
         }
-        EXPECT_EQ(list.i, binnedOne.i);
-        EXPECT_EQ(list.j, binnedOne.j);
-        EXPECT_EQ(list.firstBegin, binnedOne.firstBegin);
-        EXPECT_EQ(list.crossBegin, binnedOne.crossBegin);
-        EXPECT_EQ(list.crossPairs, binnedOne.crossPairs);
+        expectSameList(list, binnedOne);
       }
     }
   }

@@ -14,7 +14,7 @@ public:
   OmpThreads& operator=(const OmpThreads&) = delete;
 
   // Another count inside the same scope; the end of the scope still restores the first one.
-  void set(int n) const { omp_set_num_threads(n); }
+  void set(int n) { omp_set_num_threads(n); }
 
 private:
   int saved_;
