@@ -1,6 +1,6 @@
 // `chute resume`: a run killed with SIGKILL at an arbitrary moment and resumed from its last
 // checkpoint ends in the same state, bit for bit, with the same time series, as an uninterrupted
-// run; a half-written checkpoint left by a kill during a write does not get in the way.
+// run; a kill during a checkpoint write leaves the one before it whole to resume from.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -82,6 +82,39 @@ TEST(Resume, AKilledRunResumesIntoTheSameStateBitForBit) {
     EXPECT_EQ(slurp(cut / "dump.lammpstrj"), slurp(whole / "dump.lammpstrj"));
     EXPECT_EQ(thermoWithoutRate(cut / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
   }
+}
+
+// A SIGKILL that lands while a checkpoint is being written (its temporary file exists and has not
+// been renamed yet): the checkpoint before it stays whole, and the run resumes from it into the
+// uninterrupted run's state.
+TEST(Resume, AKillDuringACheckpointWriteResumesFromTheLastWholeOne) {
+  const fs::path whole = scratch("wholew");
+  ASSERT_EQ(run("run " + kArgs + " --out " + whole.string()), 0);
+  bool caught = false;
+  for (int attempt = 0; attempt < 10 && !caught; ++attempt) {
+    const fs::path cut = scratch("cutw" + std::to_string(attempt)), pidFile = scratch("pidw");
+    ASSERT_EQ(startInBackground("run " + kArgs, cut, pidFile), 0);
+    const fs::path tmp = cut / "checkpoint.chk.tmp";
+    for (int k = 0; k < 200 && !fs::exists(cut / "checkpoint.chk"); ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    // Watch for the next write and kill the run the moment its temporary file appears.
+    const auto giveUp = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!fs::exists(tmp) && std::chrono::steady_clock::now() < giveUp)
+      std::this_thread::sleep_for(std::chrono::microseconds(5));
+    ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0)
+        << "the run ended before it could be killed";
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    caught = fs::exists(tmp); // else the rename happened before the kill: try again
+    if (!caught)
+      continue;
+    ASSERT_FALSE(fs::exists(cut / "final.data"));
+    EXPECT_NO_THROW(chute::readCheckpoint((cut / "checkpoint.chk").string()));
+    ASSERT_EQ(run("resume --quiet --no-plots " + cut.string()), 0);
+    EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
+    EXPECT_EQ(thermoWithoutRate(cut / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
+    EXPECT_FALSE(fs::exists(tmp)) << "the next write replaces the temporary file";
+  }
+  EXPECT_TRUE(caught) << "no kill landed inside a checkpoint write in 10 runs";
 }
 
 TEST(Resume, RefusesAFolderWithoutACheckpointOrWithADamagedOne) {

@@ -2,6 +2,7 @@
 #include "io/AtomicFile.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
@@ -9,6 +10,18 @@
 #include <unistd.h>
 
 namespace chute {
+
+namespace {
+void syncOrThrow(const std::string& path, int flags) {
+  const int fd = ::open(path.c_str(), flags);
+  if (fd < 0)
+    throw std::runtime_error("cannot open " + path + " to sync it");
+  const bool synced = ::fsync(fd) == 0;
+  ::close(fd);
+  if (!synced)
+    throw std::runtime_error("cannot sync " + path + " to disk");
+}
+} // namespace
 
 void writeFileAtomically(const std::string& path,
                          const std::function<void(std::ostream&)>& write) {
@@ -22,13 +35,14 @@ void writeFileAtomically(const std::string& path,
     if (!out)
       throw std::runtime_error("write failed: " + tmp);
   }
-  const int fd = ::open(tmp.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
+  // The data must be on disk before the rename makes it the file, or a crash could leave a
+  // whole-looking file with nothing in it.
+  syncOrThrow(tmp, O_RDONLY);
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  // And the rename itself lives in the folder's entry, synced apart from the file.
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  syncOrThrow(folder.empty() ? "." : folder.string(), O_RDONLY | O_DIRECTORY);
 }
 
 } // namespace chute
