@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 #include "io/LammpsData.hpp"
@@ -19,6 +20,7 @@ fs::path scratch(const std::string& name) { return chute::test::freshPath("chute
 
 using Result = chute::test::ChuteResult;
 using chute::test::runChute;
+using chute::test::slurp;
 
 const char* kSmall = "--quiet --no-plots --set n=60 --set lx=4 --set ly=4 --set time=0.05";
 
@@ -150,9 +152,39 @@ TEST(CommandLine, VersionPrintsTheVersion) {
 TEST(CommandLine, HelpListsEverySettingWithUnitAndDefault) {
   const Result r = runChute("--help");
   EXPECT_EQ(r.exitCode, 0);
-  for (const char* key : {"n ", "lx", "ly", "theta", "time", "dt", "kn", "kt", "gamma_n",
-                          "gamma_t", "mu", "seed", "law", "init"})
+  for (const char* key : {"n ", "lx", "ly", "theta", "time", "dt", "kn", "kt", "gamma_n", "gamma_t",
+                          "mu", "seed", "law", "init"})
     EXPECT_NE(r.out.find(std::string("  ") + key), std::string::npos) << key;
   EXPECT_NE(r.out.find("m g/d"), std::string::npos);
   EXPECT_NE(r.out.find("tau"), std::string::npos);
+}
+
+// `chute sweep CONFIG`: the file's settings over --quick's, --set over the file's; and an angle
+// that cannot pass the stationarity test within steady_max_wait is reported unsteady, in the table
+// and on stderr, and the sweep goes on to the next angle.
+TEST(CommandLine, SweepTakesAConfigFileAndReportsAnAngleThatNeverBecameSteady) {
+  const fs::path cfg = scratch("never_steady.toml"), out = scratch("never_steady");
+  std::ofstream(cfg) << "n = 300\nlx = 5\nly = 5\nsweep_angles = \"24,23\"\n"
+                        "sweep_min_angle = 23\nsteady_block = 0.5\nsteady_blocks = 2\n"
+                        "steady_ke_drift = 1e-12\nsteady_phi_drift = 1e-12\n"
+                        "steady_max_wait = 2\nstiff_point = \"false\"\n";
+  const Result r =
+      runChute("sweep " + cfg.string() + " --quick --no-plots --set steady_max_wait=3 " + "--out " +
+               out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream table(out / "sweep.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(table, line);)
+    if (!line.empty() && line[0] != '#' && line.rfind("theta", 0) != 0)
+      rows.push_back(line);
+  ASSERT_EQ(rows.size(), 2u) << slurp(out / "sweep.csv");
+  EXPECT_EQ(rows[0].rfind("24,unsteady,3,", 0), 0u) << rows[0];
+  EXPECT_EQ(rows[1].rfind("23,unsteady,3,", 0), 0u) << rows[1];
+  for (const char* angle : {"24", "23"})
+    EXPECT_NE(r.err.find(std::string("the flow at ") + angle + " deg never became steady"),
+              std::string::npos)
+        << r.err;
+  const std::string config = slurp(out / "config.toml");
+  EXPECT_NE(config.find("n = 300 "), std::string::npos) << "the file's n, not --quick's 2000";
+  EXPECT_NE(config.find("steady_max_wait = 3 "), std::string::npos) << "--set over the file";
 }

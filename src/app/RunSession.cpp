@@ -231,6 +231,12 @@ void RunSession::angleDone(const AngleResult& r) {
                              "+- {:.4f}\n",
                              r.thetaDeg, toString(r.state), r.tSteady, r.ke, r.keErr, r.phi,
                              r.phiErr);
+  // Said even when quiet: the table's row is then the last block, not a steady average.
+  if (r.state == AngleState::Unsteady)
+    std::cerr << fmt::format("chute: warning: the flow at {:g} deg never became steady within "
+                             "steady_max_wait ({:g} tau waited); its row holds the last block's "
+                             "KE and phi, not an average\n",
+                             r.thetaDeg, r.tSteady);
 }
 
 void RunSession::angleEnded(const Simulation& sim, const AngleResult& r, std::size_t angleIndex) {
