@@ -188,3 +188,22 @@ TEST(CommandLine, SweepTakesAConfigFileAndReportsAnAngleThatNeverBecameSteady) {
   EXPECT_NE(config.find("n = 300 "), std::string::npos) << "the file's n, not --quick's 2000";
   EXPECT_NE(config.find("steady_max_wait = 3 "), std::string::npos) << "--set over the file";
 }
+
+// A stopped pile that max_relax cuts short of rest_ke is still measured, and a warning says so.
+TEST(CommandLine, SweepWarnsOfAPileThatDidNotRelaxWithinMaxRelax) {
+  const fs::path out = scratch("unrelaxed");
+  const Result r = runChute("sweep --quick --no-plots --set n=300 --set lx=5 --set ly=5 "
+                            "--set sweep_angles=24 --set sweep_below_step=16 "
+                            "--set sweep_min_angle=8 --set stiff_point=false --set max_relax=0.5 "
+                            "--set rest_ke=1e-14 --out " +
+                            out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string table = slurp(out / "sweep.csv");
+  ASSERT_NE(table.find("\n8,stopped,0.5,"), std::string::npos) << table;
+  ASSERT_NE(table.find("\n0,static,0.5,"), std::string::npos) << table;
+  for (const char* angle : {"8", "0"})
+    EXPECT_NE(r.err.find(std::string("the pile at ") + angle +
+                         " deg did not relax below rest_ke (1e-14 m g d) within max_relax (0.5"),
+              std::string::npos)
+        << r.err;
+}
