@@ -55,13 +55,20 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
   // at 1000 steps/s) and 0.5 h in the stiff folder; the first row of each file has no interval.
   write(run / "thermo.csv", "step,steps_per_s\n0,0\n1000,1000\n2000,1000\n3600000,1000\n");
   write(run / "angle_20.00_stiff" / "thermo.csv", "step,steps_per_s\n10,0\n1800010,1000\n");
+  // The paper's Fig. 1 KE is bulk-averaged: each flowing angle's analysis has it.
+  write(run / "angle_21.00_flowing" / "analysis.json",
+        R"({"ke_trans_per_sphere_mgd_bulk": {"value": 19.5, "error": 0.5}})");
+  write(run / "angle_20.00_flowing" / "analysis.json",
+        R"({"ke_trans_per_sphere_mgd_bulk": {"value": 9.5, "error": 0.5}})");
 
   std::string out;
   ASSERT_EQ(compare(run, out), 0) << out;
   EXPECT_NE(rowOf(out, "angle of repose θ_r").find("| yes |"), std::string::npos) << out;
   EXPECT_NE(rowOf(out, "static φ at θ = 0").find("0.5950 ± 0.0010 | yes"), std::string::npos);
   EXPECT_NE(rowOf(out, "flowing φ as θ falls").find("| yes |"), std::string::npos);
-  EXPECT_NE(rowOf(out, "flowing KE as θ falls").find("| yes |"), std::string::npos);
+  EXPECT_NE(rowOf(out, "flowing KE as θ falls").find("19.500, 9.500 (bulk) | yes |"),
+            std::string::npos)
+      << out;
   EXPECT_NE(rowOf(out, "flowing z_c").find("3.000, 3.500 | yes"), std::string::npos);
   EXPECT_NE(rowOf(out, "s_c at rest").find("6.900, 7.000 | yes"), std::string::npos);
   EXPECT_NE(rowOf(out, "k_n = 2e+07 at 20° (Fig. 4 *)").find("| no |"), std::string::npos)

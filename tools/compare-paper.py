@@ -13,6 +13,9 @@ import json
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sweep_rows import bulk_ke  # noqa: E402
+
 
 def rows_of(run):
     with open(os.path.join(run, "sweep.csv")) as f:
@@ -73,8 +76,10 @@ def main():
         phis = [r["phi"] for r in flowing]
         table.append(("flowing φ as θ falls", "rises", fmt(phis, 4) + f" (θ = {fmt([r['theta'] for r in flowing], 0)})",
                       "yes" if all(b >= a for a, b in zip(phis, phis[1:])) else "no"))
-        kes = [r["ke"] for r in flowing]
-        table.append(("flowing KE as θ falls", "falls", fmt(kes, 3),
+        bulk = [bulk_ke(run, r) for r in flowing]  # bulk-averaged, as in the paper's Fig. 1
+        kes = [k[0] for k in bulk]
+        table.append(("flowing KE as θ falls", "falls",
+                      fmt(kes, 3) + (" (bulk)" if all(k[2] for k in bulk) else " (all spheres)"),
                       "yes" if all(b <= a for a, b in zip(kes, kes[1:])) else "no"))
         zcs = [r["z_c"] for r in flowing]
         table.append(("flowing z_c", "< 4, rising as θ falls", fmt(zcs),

@@ -15,6 +15,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sweep_rows import bulk_ke  # noqa: E402
+
 
 def rows(path):
     with open(path, newline="") as f:
@@ -72,13 +75,16 @@ def main():
     fig, ax = plt.subplots(2, 1, figsize=(5, 6), sharex=True)
     ax[0].errorbar(column(flowing, "theta"), column(flowing, "phi"), column(flowing, "phi_err"), fmt="o-")
     ax[0].errorbar(column(static, "theta"), column(static, "phi"), column(static, "phi_err"), fmt="s", label="static")
+    # KE as in the paper's Fig. 1: bulk-averaged, from each angle's analysis.
+    kes = [bulk_ke(run, r) for r in flowing]
     if stiff:
         ax[0].plot(column(stiff, "theta"), column(stiff, "phi"), label=stiff_label, **star)
-        ax[1].plot(column(stiff, "theta"), column(stiff, "ke"), **star)
+        ax[1].plot(column(stiff, "theta"), [bulk_ke(run, r, stiff=True)[0] for r in stiff], **star)
     ax[0].set_ylabel(r"$\phi$")
     ax[0].legend()
-    ax[1].semilogy(column(flowing, "theta"), column(flowing, "ke"), "o-")
-    ax[1].set_ylabel("KE / mgd")
+    ax[1].errorbar(column(flowing, "theta"), [k[0] for k in kes], [k[1] for k in kes], fmt="o-")
+    ax[1].set_yscale("log")
+    ax[1].set_ylabel("bulk KE / mgd" if all(k[2] for k in kes) else "KE / mgd")
     ax[1].set_xlabel(r"$\theta$ (degrees)")
     fig.tight_layout()
     fig.savefig(os.path.join(run, "fig1_phi_ke.png"), dpi=110)

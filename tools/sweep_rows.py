@@ -1,0 +1,29 @@
+"""Reading a chute sweep folder beyond sweep.csv: the angle folder of a table row, and the
+bulk-averaged kinetic energy of the paper's Fig. 1 from that angle's analysis."""
+import json
+import math
+import os
+
+
+def _num(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def angle_folder(run, row, stiff=False):
+    """RUN/angle_<theta>_<state> of a sweep.csv row (angle_<theta>_stiff for the stiff point)."""
+    return os.path.join(run, f"angle_{_num(row['theta']):05.2f}_{'stiff' if stiff else row['state']}")
+
+
+def bulk_ke(run, row, stiff=False):
+    """(value, error, from_analysis): the translational KE per sphere in the bulk region, averaged
+    over the angle's configurations (analysis.json), as the paper's Fig. 1 plots it; the table's
+    KE over every mobile sphere when the angle has no analysis."""
+    try:
+        with open(os.path.join(angle_folder(run, row, stiff), "analysis.json")) as f:
+            ke = json.load(f)["ke_trans_per_sphere_mgd_bulk"]
+        return float(ke["value"]), _num(ke.get("error")), True
+    except (OSError, ValueError, KeyError, TypeError):
+        return _num(row.get("ke")), _num(row.get("ke_err")), False
