@@ -49,7 +49,7 @@ struct PairData {
     in.wjx = wx[b];
     in.wjy = wy[b];
     in.wjz = wz[b];
-    in.meff = 1.0 / (im[a] + im[b]);
+    in.meff = 1.0 / (std::max(im[a], law.bedInvMass) + std::max(im[b], law.bedInvMass));
     ContactOutput o;
     ContactState next;
     contactForce<Real>(law, in, sx[k], sy[k], sz[k], o, next);

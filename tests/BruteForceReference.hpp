@@ -87,7 +87,8 @@ private:
         in.vz = s_.vz[a] - s_.vz[b];
         in.wix = s_.wx[a], in.wiy = s_.wy[a], in.wiz = s_.wz[a];
         in.wjx = s_.wx[b], in.wjy = s_.wy[b], in.wjz = s_.wz[b];
-        in.meff = 1.0 / (s_.invMass[a] + s_.invMass[b]);
+        in.meff = 1.0 / (std::max(s_.invMass[a], law.bedInvMass) +
+                         std::max(s_.invMass[b], law.bedInvMass));
         History& h = history_[{s_.id[a], s_.id[b]}];
         ContactOutput o;
         evaluateContact(law, in, h.sx, h.sy, h.sz, h.touching, h.plastic, o);

@@ -45,7 +45,7 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   Simulation reference(test::densePile().params(), test::densePile().particles());
   reference.run(300);
   Checkpoint c;
-  c.configToml = "n = 300\ncell_order = \"rows\"\n";
+  c.configToml = "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\n";
   c.protocolState = "stage=2";
   c.thermoBytes = 1234;
   c.analysisState = std::string("accumulated\0sums", 16);
@@ -65,9 +65,10 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   expectIdentical(reference, resumed);
 }
 
-// Checkpoints written before the cell_order setting existed ran with the Morton order: loaded,
-// their settings say morton, while a newer checkpoint's own choice is kept as it was.
-TEST(Checkpoint, AnOlderCheckpointWithoutCellOrderKeepsTheMortonOrder) {
+// Checkpoints written before the cell_order and bed_damping_mass settings existed ran with the
+// Morton order and m_eff = m against the bed: loaded, their settings say so, while a newer
+// checkpoint's own choices are kept as they were.
+TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderAndBedDampingItRanWith) {
   Checkpoint c;
   c.configToml = "# Effective configuration of this run\nn = 300  # spheres\nskin = 0.1  # d\n";
   c.state = test::densePile().exportState();
@@ -76,14 +77,19 @@ TEST(Checkpoint, AnOlderCheckpointWithoutCellOrderKeepsTheMortonOrder) {
   Settings old;
   old.loadTomlText(readCheckpoint(file.string()).configToml, file.string());
   EXPECT_EQ(old.text("cell_order"), "morton");
+  EXPECT_EQ(old.text("bed_damping_mass"), "mobile");
   EXPECT_EQ(old.integer("n"), 300);
-  EXPECT_EQ(RunConfig::from(old).sim.cellOrder, CellOrder::Morton);
+  const RunConfig oldRun = RunConfig::from(old);
+  EXPECT_EQ(oldRun.sim.cellOrder, CellOrder::Morton);
+  EXPECT_EQ(oldRun.sim.contact.bedInvMass, 0.0);
 
-  c.configToml = "n = 300\ncell_order = \"rows\"\n";
+  c.configToml = "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\n";
   writeCheckpoint(file.string(), c);
   EXPECT_EQ(readCheckpoint(file.string()).configToml, c.configToml);
   Settings fresh;
   EXPECT_EQ(fresh.text("cell_order"), "rows") << "row order is the default of a new run";
+  EXPECT_EQ(fresh.text("bed_damping_mass"), "half") << "the paper's m/2 is the default";
+  EXPECT_EQ(RunConfig::from(fresh).sim.contact.bedInvMass, 1.0 / kMass);
 }
 
 // Checkpoints written before the analysis state existed (format version 1: the same payload

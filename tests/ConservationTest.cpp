@@ -140,31 +140,38 @@ TEST(FrozenBed, BedSpheresNeverMoveAndFeelTheirMassInTheLaw) {
     }
 }
 
-TEST(FrozenBed, ImpactOnABedSphereUsesTheMobileMass) {
-  // A mobile sphere hitting a frozen one is a one-body problem with m_eff = m: its Hooke
-  // contact lasts pi / sqrt(k_n / m - gamma_n^2 / 4) instead of the m/2 value.
-  SimulationParams p = test::isolatedParams(1e-5);
-  p.contact.model = ContactModel::Hooke;
-  ParticleStore s;
-  s.add(1, ParticleType::Bed, 5.0, 6.0, 6.0);
-  s.add(2, ParticleType::Mobile, 5.0, 6.0, 6.0 + kDiameter + 1e-6);
-  s.vz[1] = -1.0;
-  Simulation sim(p, std::move(s));
-  int steps = 0;
-  bool started = false;
-  for (int k = 0; k < 100000; ++k) {
-    sim.step();
-    const bool t = sim.history().touching[0] > 0;
-    started = started || t;
-    if (started && !t)
-      break;
-    steps += t;
+TEST(FrozenBed, ImpactOnABedSphereIsDampedWithTheMassItsSettingSays) {
+  // A mobile sphere hitting a frozen one is a one-body problem, m z'' = -k_n z - m_eff gamma_n z':
+  // its Hooke contact lasts pi / sqrt(k_n / m - beta^2) with beta = gamma_n m_eff / (2 m), and it
+  // leaves at exp(-beta t_c) of its speed. The paper's m_eff = m/2 (bed_damping_mass = half, the
+  // default) gives beta = gamma_n / 4; LAMMPS's fix freeze (mobile) m_eff = m, beta = gamma_n / 2.
+  for (const double bedInvMass : {1.0, 0.0}) {
+    SCOPED_TRACE(bedInvMass);
+    SimulationParams p = test::isolatedParams(1e-5);
+    p.contact.model = ContactModel::Hooke;
+    p.contact.bedInvMass = bedInvMass;
+    ParticleStore s;
+    s.add(1, ParticleType::Bed, 5.0, 6.0, 6.0);
+    s.add(2, ParticleType::Mobile, 5.0, 6.0, 6.0 + kDiameter + 1e-6);
+    s.vz[1] = -1.0;
+    Simulation sim(p, std::move(s));
+    int steps = 0;
+    bool started = false;
+    for (int k = 0; k < 100000; ++k) {
+      sim.step();
+      const bool t = sim.history().touching[0] > 0;
+      started = started || t;
+      if (started && !t)
+        break;
+      steps += t;
+    }
+    const double meff = bedInvMass > 0 ? 0.5 * kMass : kMass;
+    const double beta = 0.5 * p.contact.gammaN * meff / kMass;
+    const double tc = kPi / std::sqrt(p.contact.kn / kMass - beta * beta);
+    EXPECT_NEAR(steps * p.dt, tc, 2e-5);
+    const std::size_t m = test::slotOfId(sim.particles(), 2);
+    EXPECT_NEAR(sim.particles().vz[m], std::exp(-beta * tc), 1e-3);
   }
-  const double beta = 0.5 * p.contact.gammaN;
-  const double tc = kPi / std::sqrt(p.contact.kn / kMass - beta * beta);
-  EXPECT_NEAR(steps * p.dt, tc, 2e-5);
-  const std::size_t m = test::slotOfId(sim.particles(), 2);
-  EXPECT_NEAR(sim.particles().vz[m], std::exp(-beta * tc), 1e-3);
 }
 
 TEST(Periodic, PairsAcrossTheXAndYBoundariesInteract) {

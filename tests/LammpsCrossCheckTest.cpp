@@ -1,5 +1,6 @@
 // Cross-check against LAMMPS (/usr/bin/lmp: pair gran/hertz/history or gran/hooke/history, fix
-// nve/sphere, fix gravity chute, fix freeze): both codes run one dense chute state and must agree.
+// nve/sphere, fix gravity chute, fix freeze or none): both codes run one dense chute state and
+// must agree.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -354,6 +355,17 @@ TEST(LammpsCrossCheck, HertzWithTangentialDampingAgreesToRoundOff) {
   SimulationParams p = chuteParams(ContactModel::Hertz);
   p.contact.gammaT = 0.5 * p.contact.gammaN;
   expectAgreement(crossCheck("Hertz, gamma_t = gamma_n/2", p, densePile(ContactModel::Hertz), 1.0));
+}
+
+// The bed as LAMMPS's fix freeze makes it (bed_damping_mass = mobile: m_eff = m against the bed)
+// against the deck with fix freeze; the tests above have the paper's m/2 and a deck without it.
+TEST(LammpsCrossCheck, HertzWithTheBedInfinitelyHeavyAgreesToRoundOff) {
+  if (!haveLammps())
+    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  const test::OmpThreads one(1);
+  SimulationParams p = chuteParams(ContactModel::Hertz);
+  p.contact.bedInvMass = 0.0;
+  expectAgreement(crossCheck("Hertz, fix freeze", p, densePile(ContactModel::Hertz), 1.0));
 }
 
 // The check must be able to fail: LAMMPS given the paper's k_n without the Hertz factor 2

@@ -22,6 +22,7 @@ RunConfig RunConfig::from(Settings& s) {
   c.sim.contact.gammaN = s.real("gamma_n");
   c.sim.contact.gammaT = s.real("gamma_t");
   c.sim.contact.mu = s.real("mu");
+  c.sim.contact.bedInvMass = s.text("bed_damping_mass") == "half" ? 1.0 / kMass : 0.0;
   c.sim.box.lx = s.real("lx");
   c.sim.box.ly = s.real("ly");
   c.sim.dt = s.real("dt");

@@ -32,6 +32,11 @@ std::vector<SettingSpec> makeSpecs() {
       {"gamma_n", K::Real, "50", "sqrt(g/d)", "normal viscoelastic damping", 0, kInf},
       {"gamma_t", K::Real, "0", "sqrt(g/d)", "tangential viscoelastic damping", 0, kInf},
       {"mu", K::Real, "0.5", "", "local Coulomb friction coefficient", 0, kInf},
+      {"bed_damping_mass", K::Choice, "half", "",
+       "mass in the damping of a contact with a bed sphere: half (m/2 as in every contact, the "
+       "paper's Eqs. 2-3 with bed spheres of mass m) or mobile (m: the bed infinitely heavy, as "
+       "LAMMPS's fix freeze makes it)",
+       0, 0, false, {"half", "mobile"}},
       {"damping", K::Real, "0", "sqrt(g/d)", "global viscous damping of mobile spheres", 0, kInf},
       {"skin", K::Real, "0.1", "d", "Verlet list skin", 0, 1, true},
       {"reorder_every", K::Integer, "1", "rebuilds",

@@ -97,6 +97,9 @@ Checkpoint readCheckpoint(const std::string& path) {
   // its settings say so, so that it goes on bit for bit now that row order is the default.
   if (c.configToml.find("\ncell_order = ") == std::string::npos)
     c.configToml += "cell_order = \"morton\"  # from a checkpoint older than the setting\n";
+  // And one from before bed_damping_mass damped bed contacts with the mobile sphere's mass.
+  if (c.configToml.find("\nbed_damping_mass = ") == std::string::npos)
+    c.configToml += "bed_damping_mass = \"mobile\"  # from a checkpoint older than the setting\n";
   c.protocolState = r.text();
   c.thermoBytes = r.pod<std::uint64_t>();
   c.dumpBytes = r.pod<std::uint64_t>();

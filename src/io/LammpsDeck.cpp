@@ -33,7 +33,12 @@ std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
   add("pair_coeff * *");
   add(fmt::format("timestep {:.17g}", p.dt));
   add("fix integrate mobile nve/sphere");
-  add("fix freezebed bed freeze");
+  // fix freeze makes a bed sphere infinitely heavy in the law (m_eff = m against it); without
+  // it the bed, never integrated, stays put with its mass m, and m_eff = m/2 as in the paper.
+  if (p.contact.bedInvMass == 0.0)
+    add("fix freezebed bed freeze");
+  else
+    add("# the bed is not integrated, so it stays at rest, with m_eff = m/2 in its contacts");
   if (std::isfinite(o.floorZ))
     add(fmt::format("fix floor mobile wall/reflect zlo {:.17g}", o.floorZ));
   add(fmt::format("fix grav mobile gravity {:.17g} chute {:.17g}", p.gravity, p.thetaDeg));

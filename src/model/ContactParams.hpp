@@ -12,6 +12,10 @@ struct ContactParams {
   double gammaN = 50.0;          // normal viscoelastic damping, sqrt(g/d)
   double gammaT = 0.0;           // tangential viscoelastic damping, sqrt(g/d)
   double mu = 0.5;               // local Coulomb friction coefficient
+  // The inverse mass a frozen bed sphere has in the damping terms: 1/m gives the paper's m/2 in
+  // every contact (Eqs. 2-3, the bed of spheres of mass m); 0 makes the bed infinitely heavy, so
+  // m_eff = m against it (LAMMPS's fix freeze).
+  double bedInvMass = 1.0;
 };
 
 } // namespace chute

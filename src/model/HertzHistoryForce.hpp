@@ -18,7 +18,7 @@ struct ContactInput {
   double vx, vy, vz;    // v_i - v_j
   double wix, wiy, wiz; // spin of i
   double wjx, wjy, wjz; // spin of j
-  double meff;          // m_i m_j / (m_i + m_j); the mass of the mobile sphere against the bed
+  double meff;          // m_i m_j / (m_i + m_j), a bed sphere's mass as ContactLaw::bedInvMass says
 };
 
 // Force on i (j receives the opposite) and the torque on each sphere. For equal radii the
@@ -36,10 +36,16 @@ struct ContactLaw {
   // as it was (so that a rebuilt or resumed state continues bit for bit).
   double advance = 1.0;
   double ktInv = 0.0; // 1/k_t, or 0 without a tangential spring
+  // The least inverse mass a sphere has in m_eff = 1 / (1/m_i + 1/m_j): 1/m, the paper's m/2
+  // also against the bed, or 0, the bed infinitely heavy (ContactParams::bedInvMass).
+  double bedInvMass = 1.0;
 
   static ContactLaw from(const ContactParams& p, double dt) {
-    return {p.kn, p.kt,  p.gammaN, p.gammaT, p.mu, dt, p.model == ContactModel::Hertz ? 1.0 : 0.0,
-            1.0,  p.kt > 0.0 ? 1.0 / p.kt : 0.0};
+    ContactLaw l{
+        p.kn, p.kt, p.gammaN, p.gammaT, p.mu, dt, p.model == ContactModel::Hertz ? 1.0 : 0.0};
+    l.ktInv = p.kt > 0.0 ? 1.0 / p.kt : 0.0;
+    l.bedInvMass = p.bedInvMass;
+    return l;
   }
   ContactLaw setupPass() const {
     ContactLaw l = *this;
