@@ -1,12 +1,21 @@
 # GoogleTest suite: every tests/*Test.cpp is compiled into one binary; ctest sees each TEST.
 find_package(GTest REQUIRED)
 file(GLOB CHUTE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*Test.cpp)
+list(FILTER CHUTE_TEST_SOURCES EXCLUDE REGEX "/QuickSweepTest\\.cpp$")
 add_executable(chute_tests ${CHUTE_TEST_SOURCES})
 target_link_libraries(chute_tests PRIVATE chute_core GTest::gtest_main chute_warnings)
 target_compile_definitions(chute_tests PRIVATE CHUTE_BINARY="$<TARGET_FILE:chute>")
 add_dependencies(chute_tests chute)
 include(GoogleTest)
 gtest_discover_tests(chute_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+
+# The quick sweep as it stands (about 4 minutes alone on 2 cores, 9 under load): in the default
+# suite, with room for a loaded machine.
+add_executable(chute_quick_tests QuickSweepTest.cpp)
+target_link_libraries(chute_quick_tests PRIVATE chute_core GTest::gtest_main chute_warnings)
+target_compile_definitions(chute_quick_tests PRIVATE CHUTE_BINARY="$<TARGET_FILE:chute>")
+add_dependencies(chute_quick_tests chute)
+gtest_discover_tests(chute_quick_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 2400)
 
 # Long physics runs (minutes each): `ctest --test-dir build -L long`; the default suite leaves
 # them out (tools/run-tests.sh runs `ctest -LE long`).

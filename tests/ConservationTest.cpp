@@ -145,6 +145,7 @@ TEST(FrozenBed, ImpactOnABedSphereIsDampedWithTheMassItsSettingSays) {
   // its Hooke contact lasts pi / sqrt(k_n / m - beta^2) with beta = gamma_n m_eff / (2 m), and it
   // leaves at exp(-beta t_c) of its speed. The paper's m_eff = m/2 (bed_damping_mass = half, the
   // default) gives beta = gamma_n / 4; LAMMPS's fix freeze (mobile) m_eff = m, beta = gamma_n / 2.
+  // The exit speed tells the two apart (0.916 against 0.839); t_c, 8e-6 tau apart, does not.
   for (const double bedInvMass : {1.0, 0.0}) {
     SCOPED_TRACE(bedInvMass);
     SimulationParams p = test::isolatedParams(1e-5);

@@ -152,7 +152,8 @@ struct Differences {
 
 // chute's state against a LAMMPS snapshot, matched by id. Positions are compared modulo the
 // box (LAMMPS remaps into the box at reneighbouring, chute at its own rebuilds); forces only for
-// mobile spheres, since fix freeze zeroes the bed's while chute keeps the contact sum there.
+// mobile spheres, since fix freeze (with bed_damping_mass = mobile) zeroes the bed's, which
+// chute leaves out of the comparison either way.
 // LAMMPS's f of a mobile sphere is the contact sum plus fix gravity's m g, as is chute's.
 Differences compare(const Snapshot& lmp, const ParticleStore& s, const PeriodicBox& box,
                     double forceScale) {

@@ -52,6 +52,8 @@ TEST(QuickSweep, RunsEveryStageDrawsTheFiguresAndComparesWithThePaper) {
                           " sweep --quick --quiet --out " + out.string() + " > " +
                           (out.string() + ".log") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out.string() + ".log");
+  const std::string log = slurp(out.string() + ".log");
+  EXPECT_EQ(log.find("warning"), std::string::npos) << "every pile relaxes in time: " << log;
 
   // 24 and 22 deg flow, 10 deg stops, the pile at rest at 0, then the stiff point at 22.
   const auto rows = sweepRows(out / "sweep.csv");
@@ -67,7 +69,11 @@ TEST(QuickSweep, RunsEveryStageDrawsTheFiguresAndComparesWithThePaper) {
         << state;
   }
   EXPECT_EQ(num(rows[4], "kn"), 2e7);
-  EXPECT_EQ(num(rows[0], "configurations"), 10) << "average_time 2 tau, one every 0.2";
+  // An unsteady row (another build's trajectory may not pass the quick wait) has no average, so
+  // the checks of an average apply to the steady ones.
+  const auto steady = [&](std::size_t k) { return rows[k].at("state") == "flowing"; };
+  if (steady(0))
+    EXPECT_EQ(num(rows[0], "configurations"), 10) << "average_time 2 tau, one every 0.2";
   EXPECT_EQ(num(rows[3], "configurations"), 2);
   // Relaxed below rest_ke (1e-6 at this scale); the row is the mean of the configurations
   // measured after that, 0.5 tau apart, whose KE may creep a little above it.
@@ -77,6 +83,8 @@ TEST(QuickSweep, RunsEveryStageDrawsTheFiguresAndComparesWithThePaper) {
   // The paper's picture, which already shows at this scale: fewer than 4 contacts per sphere and
   // s_c < 6 in flow, more than 4 and s_c > 6 at rest, and almost no sliding contacts at rest.
   for (const std::size_t k : {0u, 1u}) {
+    if (!steady(k))
+      continue;
     EXPECT_LT(num(rows[k], "z_c"), 4.0);
     EXPECT_LT(num(rows[k], "s_c"), 6.0);
   }

@@ -95,14 +95,16 @@ TEST(Resume, AKillDuringACheckpointWriteResumesFromTheLastWholeOne) {
     const fs::path cut = scratch("cutw" + std::to_string(attempt)), pidFile = scratch("pidw");
     ASSERT_EQ(startInBackground("run " + kArgs, cut, pidFile), 0);
     const fs::path tmp = cut / "checkpoint.chk.tmp";
-    for (int k = 0; k < 200 && !fs::exists(cut / "checkpoint.chk"); ++k)
+    for (int k = 0; k < 600 && !fs::exists(cut / "checkpoint.chk"); ++k)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_TRUE(fs::exists(cut / "checkpoint.chk")) << "no first checkpoint within 30 s";
     // Watch for the next write and kill the run the moment its temporary file appears.
     const auto giveUp = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (!fs::exists(tmp) && std::chrono::steady_clock::now() < giveUp)
+    while (!fs::exists(tmp) && !fs::exists(cut / "final.data") &&
+           std::chrono::steady_clock::now() < giveUp)
       std::this_thread::sleep_for(std::chrono::microseconds(5));
-    ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0)
-        << "the run ended before it could be killed";
+    if (!fs::exists(tmp) || ::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL) != 0)
+      continue; // the run ended first: try again
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     caught = fs::exists(tmp); // else the rename happened before the kill: try again
     if (!caught)
@@ -307,9 +309,12 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   const fs::path altered = scratch("carryaltered");
   fs::copy(parts, altered, fs::copy_options::recursive);
   {
-    std::fstream part(altered / "checkpoint.chk.gz.part-000", std::ios::in | std::ios::out);
+    std::fstream part(altered / "checkpoint.chk.gz.part-000",
+                      std::ios::in | std::ios::out | std::ios::binary);
+    part.seekg(100);
+    const char byte = static_cast<char>(part.get());
     part.seekp(100);
-    part.put('x');
+    part.put(static_cast<char>(byte ^ 0x5a)); // another byte, whatever this one was
   }
   EXPECT_NE(sh(tool + "restore " + altered.string() + " " + joined.string()), 0);
   EXPECT_NE(slurp(log).find("checkpoint.chk.gz.part-*: damaged"), std::string::npos) << slurp(log);

@@ -110,9 +110,12 @@ save() {
   find "$tmp" \( -name '*.chk' -o -name 'thermo.csv' \) -exec gzip -9 {} +
   local big splits=()
   while IFS= read -r -d '' big; do
+    # Three-digit suffixes: up to 1000 parts, 1 GB at the default part size.
     split -b "$partBytes" -d -a 3 -- "$big" "$big.part-"
-    splits+=("split: $(sha256sum < "$big" | cut -d' ' -f1) $(stat -c %s "$big") \
-$(find "$big".part-* | wc -l) ${big#"$tmp"/}")
+    local bytes
+    bytes=$(stat -c %s "$big")
+    splits+=("split: $(sha256sum < "$big" | cut -d' ' -f1) $bytes \
+$(((bytes + partBytes - 1) / partBytes)) ${big#"$tmp"/}")
     rm -- "$big"
   done < <(find "$tmp" -type f -size +"$partBytes"c -print0)
   local newest

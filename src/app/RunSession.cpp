@@ -237,12 +237,11 @@ void RunSession::angleDone(const AngleResult& r) {
                              "steady_max_wait ({:g} tau waited); its row holds the last block's "
                              "KE and phi, not an average\n",
                              r.thetaDeg, r.tSteady);
-  const bool atRest = r.state == AngleState::Stopped || r.state == AngleState::Static;
-  if (atRest && r.ke >= settings_.real("rest_ke") && r.tSteady >= settings_.real("max_relax"))
+  if (!r.relaxed)
     std::cerr << fmt::format("chute: warning: the pile at {:g} deg did not relax below rest_ke "
-                             "({:g} m g d) within max_relax ({:g} tau): KE {:.3g} m g d; its row "
-                             "is measured all the same\n",
-                             r.thetaDeg, settings_.real("rest_ke"), r.tSteady, r.ke);
+                             "({:g} m g d) within max_relax ({:g} tau); its row is measured all "
+                             "the same\n",
+                             r.thetaDeg, settings_.real("rest_ke"), settings_.real("max_relax"));
 }
 
 void RunSession::angleEnded(const Simulation& sim, const AngleResult& r, std::size_t angleIndex) {

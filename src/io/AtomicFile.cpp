@@ -1,7 +1,9 @@
 // Temporary-file, fsync, rename.
 #include "io/AtomicFile.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -12,14 +14,17 @@
 namespace chute {
 
 namespace {
-void syncOrThrow(const std::string& path, int flags) {
+// Some file systems (FUSE, CIFS, 9p mounts) cannot sync a folder and say so with EINVAL or
+// ENOTSUP; there the rename is as durable as they make it, and the write still stands.
+void syncOrThrow(const std::string& path, int flags, bool folder) {
   const int fd = ::open(path.c_str(), flags);
   if (fd < 0)
-    throw std::runtime_error("cannot open " + path + " to sync it");
+    throw std::runtime_error("cannot open " + path + " to sync it: " + std::strerror(errno));
   const bool synced = ::fsync(fd) == 0;
+  const int err = errno;
   ::close(fd);
-  if (!synced)
-    throw std::runtime_error("cannot sync " + path + " to disk");
+  if (!synced && !(folder && (err == EINVAL || err == ENOTSUP)))
+    throw std::runtime_error("cannot sync " + path + " to disk: " + std::strerror(err));
 }
 } // namespace
 
@@ -37,12 +42,12 @@ void writeFileAtomically(const std::string& path,
   }
   // The data must be on disk before the rename makes it the file, or a crash could leave a
   // whole-looking file with nothing in it.
-  syncOrThrow(tmp, O_RDONLY);
+  syncOrThrow(tmp, O_RDONLY, false);
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot rename " + tmp + " to " + path);
   // And the rename itself lives in the folder's entry, synced apart from the file.
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
-  syncOrThrow(folder.empty() ? "." : folder.string(), O_RDONLY | O_DIRECTORY);
+  syncOrThrow(folder.empty() ? "." : folder.string(), O_RDONLY | O_DIRECTORY, true);
 }
 
 } // namespace chute

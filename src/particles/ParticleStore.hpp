@@ -12,8 +12,9 @@ namespace chute {
 enum class ParticleType : std::uint8_t { Mobile = 1, Bed = 2 }; // LAMMPS atom types
 
 // Columns are indexed by array slot; the slot order changes at every Morton reorder, the id
-// never does. Frozen bed spheres carry invMass = 0, which makes them infinitely heavy in the
-// contact law and immobile in the integrator without a branch.
+// never does. Frozen bed spheres carry invMass = 0, which keeps them immobile in the integrator
+// without a branch; in the contact law they count as mass m or as infinitely heavy, as
+// ContactLaw::bedInvMass says.
 struct ParticleStore {
   AlignedVector<double> x, y, z;
   AlignedVector<double> vx, vy, vz;

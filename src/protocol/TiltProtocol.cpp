@@ -215,7 +215,8 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
       }
       const MeanError k = blockAverage(kes), f = blockAverage(phis);
       results_.push_back({theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static,
-                          waited_, k.mean, k.error, f.mean, f.error, p_.staticConfigs});
+                          waited_, k.mean, k.error, f.mean, f.error, p_.staticConfigs,
+                          ke < p_.restKE});
       rowDone(sim, host);
       host.maybeCheckpoint(sim, serialize());
     }

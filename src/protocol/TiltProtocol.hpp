@@ -48,6 +48,9 @@ struct AngleResult {
   double tSteady = 0; // tau spent waiting (flowing) or relaxing (stopped, static)
   double ke = 0, keErr = 0, phi = 0, phiErr = 0;
   int configurations = 0;
+  // False when max_relax ended a stopped or static pile's relaxation with KE still at or above
+  // rest_ke. Only the live report of the row reads it, so it is not serialised.
+  bool relaxed = true;
 };
 
 // What the protocol needs from the program that runs it: stepping with output and progress,
