@@ -207,3 +207,33 @@ TEST(CommandLine, SweepWarnsOfAPileThatDidNotRelaxWithinMaxRelax) {
               std::string::npos)
         << r.err;
 }
+
+// A data file whose bed spheres have another mass than m is refused: the law takes them as m.
+TEST(CommandLine, RefusesADataFileWhoseBedSpheresAreNotOfMassM) {
+  const fs::path out = scratch("bedmass");
+  ASSERT_EQ(runChute(std::string("run ") + kSmall + " --out " + out.string()).exitCode, 0);
+  std::istringstream in(slurp(out / "final.data"));
+  std::string text, line;
+  bool changed = false;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    long id = 0;
+    int type = 0;
+    double diameter = 0, density = 0;
+    if (!changed && (f >> id >> type >> diameter >> density) && type == 2) {
+      std::ostringstream heavier;
+      heavier << id << " 2 " << diameter << " " << 2.0 * density << line.substr(f.tellg());
+      line = heavier.str();
+      changed = true;
+    }
+    text += line + "\n";
+  }
+  ASSERT_TRUE(changed) << "no bed sphere in the data file";
+  const fs::path data = scratch("heavybed.data");
+  std::ofstream(data) << text;
+  const Result r =
+      runChute("run --quiet --no-plots --set time=0.01 --set init=" + data.string() + " --out " +
+               scratch("bedmassrun").string());
+  expectOneLineError(r, "expected density 6/pi (m = 1)");
+  EXPECT_NE(r.err.find("has mass 2."), std::string::npos) << r.err; // the density to 6 digits
+}

@@ -107,7 +107,8 @@ LammpsState readLammpsData(const std::string& path) {
         if (std::fabs(diam - kDiameter) > 1e-9)
           r.fail(fmt::format("atom {} has diameter {}: chute models monodisperse spheres of d = 1", id, diam));
         const double mass = dens * kSphereVolume;
-        if (type == 1 && std::fabs(mass - kMass) > 1e-9)
+        // The bed's mass matters too: with bed_damping_mass = half it is m in the law.
+        if (std::fabs(mass - kMass) > 1e-9)
           r.fail(fmt::format("atom {} has mass {}: expected density 6/pi (m = 1)", id, mass));
         if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
           r.fail(fmt::format("atom {} has a non-finite position", id));
