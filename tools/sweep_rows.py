@@ -5,7 +5,8 @@ import math
 import os
 
 
-def _num(v):
+def num(v):
+    """A table cell as a number; nan when empty or not a number."""
     try:
         return float(v)
     except (TypeError, ValueError):
@@ -14,7 +15,7 @@ def _num(v):
 
 def angle_folder(run, row, stiff=False):
     """RUN/angle_<theta>_<state> of a sweep.csv row (angle_<theta>_stiff for the stiff point)."""
-    return os.path.join(run, f"angle_{_num(row['theta']):05.2f}_{'stiff' if stiff else row['state']}")
+    return os.path.join(run, f"angle_{num(row['theta']):05.2f}_{'stiff' if stiff else row['state']}")
 
 
 def bulk_ke(run, row, stiff=False):
@@ -24,6 +25,6 @@ def bulk_ke(run, row, stiff=False):
     try:
         with open(os.path.join(angle_folder(run, row, stiff), "analysis.json")) as f:
             ke = json.load(f)["ke_trans_per_sphere_mgd_bulk"]
-        return float(ke["value"]), _num(ke.get("error")), True
+        return float(ke["value"]), num(ke.get("error")), True
     except (OSError, ValueError, KeyError, TypeError):
-        return _num(row.get("ke")), _num(row.get("ke_err")), False
+        return num(row.get("ke")), num(row.get("ke_err")), False

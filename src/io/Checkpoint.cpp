@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -93,13 +94,14 @@ Checkpoint readCheckpoint(const std::string& path) {
   BinaryReader r(payload, path);
   Checkpoint c;
   c.configToml = r.text();
-  // A checkpoint from before the cell_order setting ran with its cells along the Morton curve:
-  // its settings say so, so that it goes on bit for bit now that row order is the default.
-  if (c.configToml.find("\ncell_order = ") == std::string::npos)
-    c.configToml += "cell_order = \"morton\"  # from a checkpoint older than the setting\n";
-  // And one from before bed_damping_mass damped bed contacts with the mobile sphere's mass.
-  if (c.configToml.find("\nbed_damping_mass = ") == std::string::npos)
-    c.configToml += "bed_damping_mass = \"mobile\"  # from a checkpoint older than the setting\n";
+  // Settings added after checkpoints were first written, with the value a checkpoint from before
+  // each ran with (cells along the Morton curve; m_eff = m against the bed): its settings say so,
+  // so that it goes on bit for bit under the newer defaults.
+  for (const auto& [key, before] :
+       {std::pair{"cell_order", "\"morton\""}, std::pair{"bed_damping_mass", "\"mobile\""}})
+    if (c.configToml.find(fmt::format("\n{} = ", key)) == std::string::npos)
+      c.configToml +=
+          fmt::format("{} = {}  # from a checkpoint older than the setting\n", key, before);
   c.protocolState = r.text();
   c.thermoBytes = r.pod<std::uint64_t>();
   c.dumpBytes = r.pod<std::uint64_t>();
