@@ -143,20 +143,24 @@ const ParticleStore& densePile(ContactModel model) {
 struct Differences {
   double x = 0, v = 0, w = 0, f = 0; // largest |difference|; f relative to <F>
   double fInterior = 0;              // f over spheres with no contact across a periodic face
+  double fBed = 0;                   // f over the bed's spheres, when LAMMPS has their forces
   std::size_t matched = 0;
+  std::size_t bedInContact = 0; // bed spheres with a nonzero contact force in LAMMPS
   void include(const Differences& o) {
     x = std::max(x, o.x), v = std::max(v, o.v), w = std::max(w, o.w), f = std::max(f, o.f);
     fInterior = std::max(fInterior, o.fInterior);
+    fBed = std::max(fBed, o.fBed);
+    bedInContact = std::max(bedInContact, o.bedInContact);
   }
 };
 
 // chute's state against a LAMMPS snapshot, matched by id. Positions are compared modulo the
-// box (LAMMPS remaps into the box at reneighbouring, chute at its own rebuilds); forces only for
-// mobile spheres, since fix freeze (with bed_damping_mass = mobile) zeroes the bed's, which
-// chute leaves out of the comparison either way.
-// LAMMPS's f of a mobile sphere is the contact sum plus fix gravity's m g, as is chute's.
+// box (LAMMPS remaps into the box at reneighbouring, chute at its own rebuilds). LAMMPS's f of
+// a mobile sphere is the contact sum plus fix gravity's m g, as is chute's; that of a bed
+// sphere is its contact sum alone, as is chute's, unless fix freeze (bed_damping_mass =
+// mobile) has zeroed it: bedForces says whether LAMMPS still has them.
 Differences compare(const Snapshot& lmp, const ParticleStore& s, const PeriodicBox& box,
-                    double forceScale) {
+                    double forceScale, bool bedForces) {
   Differences d;
   auto norm = [](double a, double b, double c) { return std::sqrt(a * a + b * b + c * c); };
   for (std::size_t k = 0; k < s.size(); ++k) {
@@ -169,9 +173,14 @@ Differences compare(const Snapshot& lmp, const ParticleStore& s, const PeriodicB
                    norm(box.wrapDx(a.x[0] - s.x[k]), box.wrapDy(a.x[1] - s.y[k]), a.x[2] - s.z[k]));
     d.v = std::max(d.v, norm(a.v[0] - s.vx[k], a.v[1] - s.vy[k], a.v[2] - s.vz[k]));
     d.w = std::max(d.w, norm(a.w[0] - s.wx[k], a.w[1] - s.wy[k], a.w[2] - s.wz[k]));
-    if (!s.isMobile(k))
-      continue;
     const double df = norm(a.f[0] - s.fx[k], a.f[1] - s.fy[k], a.f[2] - s.fz[k]) / forceScale;
+    if (!s.isMobile(k)) {
+      if (bedForces) {
+        d.fBed = std::max(d.fBed, df);
+        d.bedInContact += norm(a.f[0], a.f[1], a.f[2]) > 0.0 ? 1 : 0;
+      }
+      continue;
+    }
     d.f = std::max(d.f, df);
     const double margin = kDiameter + kCheckSkin;
     if (s.x[k] > margin && s.x[k] < box.lx - margin && s.y[k] > margin && s.y[k] < box.ly - margin)
@@ -206,6 +215,7 @@ struct CrossCheck {
   std::size_t atoms = 0, mobile = 0, contacts = 0, maxSliding = 0, slidContacts = 0;
   long long chuteRebuilds = 0, lammpsRebuilds = 0;
   double forceScale = 1.0;
+  bool bedForces = false; // the bed's forces compared too
 };
 
 std::uint64_t pairKey(std::int32_t a, std::int32_t b) {
@@ -256,7 +266,8 @@ CrossCheck crossCheck(const std::string& label, SimulationParams p, const Partic
   c.mobile = sim.particles().mobileCount();
   c.lammpsRebuilds = lammpsNeighbourBuilds(dir / "log.lammps");
   c.forceScale = meanContactForce(sim);
-  c.start = compare(dump.at(0), sim.particles(), p.box, c.forceScale);
+  c.bedForces = p.contact.bedInvMass != 0.0; // the deck has no fix freeze
+  c.start = compare(dump.at(0), sim.particles(), p.box, c.forceScale, c.bedForces);
 
   std::string growth;
   std::set<std::uint64_t> slid;
@@ -277,12 +288,13 @@ CrossCheck crossCheck(const std::string& label, SimulationParams p, const Partic
       const auto snap = dump.find(s);
       if (snap == dump.end())
         throw std::runtime_error(fmt::format("dump lacks step {}", s));
-      const Differences d = compare(snap->second, sim.particles(), p.box, c.forceScale);
+      const Differences d =
+          compare(snap->second, sim.particles(), p.box, c.forceScale, c.bedForces);
       c.worst.include(d);
       c.matchedEverywhere = c.matchedEverywhere && d.matched == c.atoms;
       growth += fmt::format("[ lammps   ]   step {:3}: |dx| {:.1e} |dv| {:.1e} |dw| {:.1e} "
-                            "|dF|/<F> {:.1e}\n",
-                            s, d.x, d.v, d.w, d.f);
+                            "|dF|/<F> {:.1e}, bed {:.1e}\n",
+                            s, d.x, d.v, d.w, d.f, d.fBed);
     }
   }
   c.chuteRebuilds = sim.rebuildCount() - rebuildsBefore;
@@ -292,9 +304,11 @@ CrossCheck crossCheck(const std::string& label, SimulationParams p, const Partic
   std::cout << fmt::format(
       "[ lammps   ] {}: {} spheres, {} contacts at the end, <F> = {:.3g} mg, at most {} sliding "
       "at once, {} distinct contacts slid; list rebuilds: chute {}, LAMMPS {}\n"
-      "[ lammps   ]   step   0: |dF|/<F> {:.1e} ({:.1e} away from the periodic faces)\n{}",
+      "[ lammps   ]   step   0: |dF|/<F> {:.1e} ({:.1e} away from the periodic faces), bed {:.1e} "
+      "({} of its {} spheres touched)\n{}",
       label, c.atoms, c.contacts, c.forceScale, c.maxSliding, c.slidContacts, c.chuteRebuilds,
-      c.lammpsRebuilds, c.start.f, c.start.fInterior, growth);
+      c.lammpsRebuilds, c.start.f, c.start.fInterior, c.start.fBed, c.start.bedInContact,
+      c.atoms - c.mobile, growth);
   fs::remove_all(dir);
   return c;
 }
@@ -323,6 +337,14 @@ void expectAgreement(const CrossCheck& c) {
   EXPECT_LT(c.worst.v, kTolV);
   EXPECT_LT(c.worst.w, kTolW);
   EXPECT_LT(c.worst.f, kTolF);
+  // Without fix freeze LAMMPS keeps the bed's contact sums: the forces the pile puts on the
+  // bed (its share of the stress, the bed contacts of P(f)) must agree as well, on a bed that
+  // carries the pile (a fifth of its spheres or more touched).
+  if (c.bedForces) {
+    EXPECT_GT(5 * c.start.bedInContact, c.atoms - c.mobile);
+    EXPECT_LT(c.start.fBed, kTolF);
+    EXPECT_LT(c.worst.fBed, kTolF);
+  }
 }
 
 } // namespace
@@ -381,4 +403,5 @@ TEST(LammpsCrossCheck, UndoubledHertzStiffnessIsDetected) {
   EXPECT_GT(c.worst.x, 1e6 * kTolX);
   EXPECT_GT(c.worst.v, 1e6 * kTolV);
   EXPECT_GT(c.worst.f, 1e6 * kTolF);
+  EXPECT_GT(c.worst.fBed, 1e6 * kTolF);
 }
