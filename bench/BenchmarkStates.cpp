@@ -28,7 +28,7 @@ const LammpsState& flowState() {
                 << path << "\n";
       Settings s;
       RunConfig c = RunConfig::from(s);
-      ParticleStore p = makeInitialState(c);
+      ParticleStore p = makeInitialState(c).particles;
       Simulation sim(c.sim, std::move(p));
       sim.run(80000);
       writeLammpsData(path, sim.particles(), sim.params().box);

@@ -5,13 +5,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 #include <sys/wait.h>
 
-#include "io/LammpsData.hpp"
 #include "ScratchFiles.hpp"
+#include "TestSystems.hpp"
+#include "config/Settings.hpp"
+#include "io/Checkpoint.hpp"
+#include "io/LammpsData.hpp"
 
 namespace fs = std::filesystem;
 
@@ -62,6 +66,72 @@ TEST(CommandLine, ShortRunWritesTheRunFolderAndRepeatsFromItsConfig) {
   r = runChute(std::string("run --quiet --no-plots --set time=0.01 --set init=") +
                (out / "final.data").string() + " --out " + cont.string());
   EXPECT_EQ(r.exitCode, 0) << r.err;
+}
+
+// init may be a chute checkpoint: the run goes on from its exact state, contact history included,
+// under its own settings (here another tilt), in the checkpoint run's box, its clock from 0. The
+// oracle is the checkpointed simulation itself, refreshed (a list rebuild, which carries the
+// history) at the new tilt and stepped on in this process; a start without the history parts
+// from it within a few hundred steps.
+TEST(CommandLine, ARunStartsFromTheExactStateOfACheckpointUnderItsOwnSettings) {
+  const fs::path dir = scratch("from_checkpoint");
+  fs::create_directories(dir);
+  chute::Settings s;
+  s.set("n", "250");
+  s.set("lx", "5");
+  s.set("ly", "5");
+  s.set("seed", "3");
+  chute::RunConfig cfg = chute::RunConfig::from(s);
+  chute::Simulation sim = chute::startSimulation(cfg.sim, chute::makeInitialState(cfg));
+  sim.run(60000); // 6 tau at 24 deg: the pile has landed and flows, in contact everywhere
+  std::size_t sheared = 0;
+  for (std::size_t k = 0; k < sim.history().sx.size(); ++k)
+    sheared += sim.history().touching[k] != 0 && sim.history().sx[k] != 0.0 ? 1 : 0;
+  ASSERT_GT(sheared, 200u) << "the checkpoint must carry contact history";
+  chute::Checkpoint c;
+  c.configToml = s.toToml();
+  c.state = sim.exportState();
+  writeCheckpoint((dir / "source.chk").string(), c);
+
+  const fs::path out = dir / "run";
+  Result r = runChute("run --quiet --no-plots --set theta=20 --set lx=9 --set time=0.2 "
+                      "--set dump_every=0 --set init=" +
+                      (dir / "source.chk").string() + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  sim.setTheta(20.0);
+  sim.refresh();
+  sim.run(2000);
+  const auto fin = chute::readLammpsData((out / "final.data").string());
+  const chute::ParticleStore& want = sim.particles();
+  ASSERT_EQ(fin.particles.size(), want.size());
+  std::map<std::int32_t, std::size_t> slotOf;
+  for (std::size_t k = 0; k < want.size(); ++k)
+    slotOf[want.id[k]] = k;
+  std::size_t same = 0;
+  for (std::size_t k = 0; k < fin.particles.size(); ++k) {
+    const std::size_t w = slotOf.at(fin.particles.id[k]);
+    same += fin.particles.x[k] == want.x[w] && fin.particles.z[k] == want.z[w] &&
+                    fin.particles.vx[k] == want.vx[w] && fin.particles.wy[k] == want.wy[w]
+                ? 1
+                : 0;
+  }
+  EXPECT_EQ(same, want.size()) << "spheres in the exact continued state";
+  EXPECT_EQ(fin.box.lx, 5.0) << "the checkpoint's box, not --set lx";
+  EXPECT_NE(slurp(out / "config.toml").find("lx = 5"), std::string::npos);
+  std::istringstream thermo(slurp(out / "thermo.csv"));
+  std::string header, first;
+  std::getline(thermo, header);
+  std::getline(thermo, first);
+  EXPECT_EQ(first.rfind("0,0.000000,20.0000,", 0), 0u) << first;
+
+  // A damaged checkpoint as init: a one-line error naming it, and no run folder.
+  const std::string whole = slurp(dir / "source.chk");
+  std::ofstream(dir / "cut.chk", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  const fs::path out2 = dir / "run2";
+  expectOneLineError(runChute("run --set init=" + (dir / "cut.chk").string() + " --out " +
+                              out2.string()),
+                     "cut.chk");
+  EXPECT_FALSE(fs::exists(out2));
 }
 
 TEST(CommandLine, BadSettingsGiveOneLineErrorsNamingTheSetting) {

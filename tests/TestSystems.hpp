@@ -33,7 +33,7 @@ inline Simulation settledPile(std::int64_t n, double lx, double ly, double time,
   RunConfig cfg = RunConfig::from(s);
   cfg.sim.thetaDeg = theta;
   cfg.pile.spacing = 1.02;
-  ParticleStore p = makeInitialState(cfg);
+  ParticleStore p = makeInitialState(cfg).particles;
   Simulation sim(cfg.sim, std::move(p));
   sim.run(static_cast<std::int64_t>(time / cfg.sim.dt));
   return sim;

@@ -205,7 +205,7 @@ Simulation fallingPile() {
     s.setAssignment(kv);
   RunConfig cfg = RunConfig::from(s);
   cfg.sim.thetaDeg = 24.0;
-  return Simulation(cfg.sim, makeInitialState(cfg));
+  return startSimulation(cfg.sim, makeInitialState(cfg));
 }
 
 TiltProtocolParams mechanicsParams() {

@@ -661,7 +661,7 @@ int branchSweepCommand(Settings& settings, const RunOptions& opt, BranchSweepOpt
   });
   {
     p.cfg.sim.thetaDeg = p.cfg.protocol.flowAngles.front();
-    Simulation sim(p.cfg.sim, std::move(p.initial));
+    Simulation sim = startSimulation(p.cfg.sim, std::move(p.initial));
     RunSession session(settings, p.cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Fresh, 0);
     session.setCheckpointTag(kSourceTag);
     session.begin(sim);

@@ -415,7 +415,7 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
 
 PreparedRun prepareRun(Settings& settings, const RunOptions& opt) {
   RunConfig cfg = RunConfig::from(settings);
-  ParticleStore initial = makeInitialState(cfg); // reads init before anything is written
+  InitialState initial = makeInitialState(cfg); // reads init before anything is written
   // The box of an init file becomes the run's: config.toml (and checkpoints) then say it.
   settings.set("lx", fmt::format("{}", cfg.sim.box.lx));
   settings.set("ly", fmt::format("{}", cfg.sim.box.ly));
@@ -425,8 +425,9 @@ PreparedRun prepareRun(Settings& settings, const RunOptions& opt) {
   if (!opt.quiet)
     std::cerr << fmt::format("chute {}: {} spheres ({} mobile), box {} x {} d, theta = {} deg, "
                              "{} threads, run folder {}\n",
-                             CHUTE_VERSION, initial.size(), initial.mobileCount(), cfg.sim.box.lx,
-                             cfg.sim.box.ly, cfg.sim.thetaDeg, omp_get_max_threads(), opt.outDir);
+                             CHUTE_VERSION, initial.store().size(), initial.store().mobileCount(),
+                             cfg.sim.box.lx, cfg.sim.box.ly, cfg.sim.thetaDeg,
+                             omp_get_max_threads(), opt.outDir);
   return {std::move(cfg), std::move(initial)};
 }
 
@@ -457,7 +458,7 @@ void cutOutputsToCheckpoint(const std::string& dirName, const Checkpoint& c) {
 int runCommand(Settings& settings, const RunOptions& opt) {
   PreparedRun p = prepareRun(settings, opt);
   const FolderLock lock(opt.outDir);
-  Simulation sim(p.cfg.sim, std::move(p.initial));
+  Simulation sim = startSimulation(p.cfg.sim, std::move(p.initial));
   const std::int64_t steps = std::llround(p.cfg.time / p.cfg.sim.dt);
   RunSession session(settings, p.cfg, opt, RunSession::Mode::Run, RunSession::Start::Fresh, steps);
   session.begin(sim);
@@ -483,7 +484,7 @@ int sweepCommand(Settings& settings, const RunOptions& opt) {
   PreparedRun p = prepareRun(settings, opt);
   const FolderLock lock(opt.outDir);
   p.cfg.sim.thetaDeg = p.cfg.protocol.flowAngles.front();
-  Simulation sim(p.cfg.sim, std::move(p.initial));
+  Simulation sim = startSimulation(p.cfg.sim, std::move(p.initial));
   RunSession session(settings, p.cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Fresh, 0);
   if (p.cfg.stiffPoint)
     session.keepStateAfterAngle(p.cfg.protocol.flowAngles.size() - 1,

@@ -20,6 +20,7 @@
 #include "io/DumpWriter.hpp"
 #include "io/ThermoWriter.hpp"
 #include "protocol/TiltProtocol.hpp"
+#include "setup/InitialState.hpp"
 
 namespace chute {
 
@@ -126,7 +127,7 @@ private:
 // A new run folder with config.toml, and the initial state (built, or read from init).
 struct PreparedRun {
   RunConfig cfg;
-  ParticleStore initial;
+  InitialState initial; // started with startSimulation(cfg.sim, ...)
 };
 PreparedRun prepareRun(Settings& settings, const RunOptions& opt);
 

@@ -48,7 +48,10 @@ std::vector<SettingSpec> makeSpecs() {
       {"seed", K::Integer, "1", "", "seed of the one random generator", 0, 9.0e15},
       {"bed_thickness", K::Real, "1.2", "d", "thickness of the rough frozen bed", 0, 20, true},
       {"bed_phi", K::Real, "0.6", "", "packing fraction the bed is cut from", 0.05, 0.64},
-      {"init", K::Path, "", "", "LAMMPS data file to start from (type 2 = frozen bed)"},
+      {"init", K::Path, "", "",
+       "LAMMPS data file (type 2 = frozen bed; contacts start without history) or chute "
+       "checkpoint to start from (its exact state, contact history included, under this run's "
+       "settings; the clock starts at 0)"},
       {"thermo_every", K::Real, "0.1", "tau", "interval of thermo.csv rows", 0, kInf, true},
       {"dump_every", K::Real, "5", "tau", "interval of dump frames (0 = final only)", 0, kInf},
       {"bulk_bottom", K::Real, "4", "d", "bulk region starts this far above the bed top", 0,

@@ -134,4 +134,11 @@ Checkpoint readCheckpoint(const std::string& path) {
   return c;
 }
 
+bool isCheckpointFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[7] = {};
+  in.read(head, sizeof head);
+  return in && std::memcmp(head, kMagic, sizeof head) == 0;
+}
+
 } // namespace chute

@@ -27,4 +27,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c);
 // chute checkpoint, of another version, truncated, or fails its checksum.
 Checkpoint readCheckpoint(const std::string& path);
 
+// Whether the file begins as a chute checkpoint does (false when it cannot be read).
+bool isCheckpointFile(const std::string& path);
+
 } // namespace chute

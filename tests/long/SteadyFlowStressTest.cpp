@@ -19,7 +19,7 @@ TEST(LongSteadyFlow, BulkStressRatioIsTanThetaAndNormalStressCarriesTheWeight) {
   for (const char* kv : {"n=1500", "lx=10", "ly=10", "theta=22", "seed=3"})
     s.setAssignment(kv);
   RunConfig cfg = RunConfig::from(s);
-  Simulation sim(cfg.sim, makeInitialState(cfg));
+  Simulation sim = startSimulation(cfg.sim, makeInitialState(cfg));
   // 14 d deep at 22 degrees: steady within ~20 tau after the pile has landed (the quick sweep's
   // stationarity test finds 22 degrees steady after 5 tau at a similar depth).
   sim.run(static_cast<std::int64_t>(30.0 / cfg.sim.dt));
