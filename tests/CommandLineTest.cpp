@@ -234,7 +234,7 @@ TEST(CommandLine, HelpListsEverySettingWithUnitAndDefault) {
 // and on stderr, and the sweep goes on to the next angle.
 TEST(CommandLine, SweepTakesAConfigFileAndReportsAnAngleThatNeverBecameSteady) {
   const fs::path cfg = scratch("never_steady.toml"), out = scratch("never_steady");
-  std::ofstream(cfg) << "n = 300\nlx = 5\nly = 5\nsweep_angles = \"24,23\"\n"
+  std::ofstream(cfg) << "n = 300\nlx = 5\nly = 5\ntheta = 30\nsweep_angles = \"24,23\"\n"
                         "sweep_min_angle = 23\nsteady_block = 0.5\nsteady_blocks = 2\n"
                         "steady_ke_drift = 1e-12\nsteady_phi_drift = 1e-12\n"
                         "steady_max_wait = 2\nstiff_point = \"false\"\n";
@@ -257,6 +257,8 @@ TEST(CommandLine, SweepTakesAConfigFileAndReportsAnAngleThatNeverBecameSteady) {
   const std::string config = slurp(out / "config.toml");
   EXPECT_NE(config.find("n = 300 "), std::string::npos) << "the file's n, not --quick's 2000";
   EXPECT_NE(config.find("steady_max_wait = 3 "), std::string::npos) << "--set over the file";
+  // A sweep starts at its first angle, whatever theta (a plain run's tilt) says.
+  EXPECT_NE(r.err.find("theta = 24 deg"), std::string::npos) << r.err;
 }
 
 // A stopped pile that max_relax cuts short of rest_ke is still measured, and a warning says so.

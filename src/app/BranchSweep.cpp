@@ -652,7 +652,7 @@ int branchSweepCommand(Settings& settings, const RunOptions& opt, BranchSweepOpt
           "source of the others)",
           settings.text("sweep_angles")));
   }
-  PreparedRun p = prepareRun(settings, opt);
+  PreparedRun p = prepareRun(settings, opt, StartTilt::FirstSweepAngle);
   const FolderLock lock(opt.outDir);
   const fs::path root = cleanPath(opt.outDir);
   writeFileAtomically((root / kBranchesFile).string(), [&](std::ostream& o) {
@@ -660,7 +660,6 @@ int branchSweepCommand(Settings& settings, const RunOptions& opt, BranchSweepOpt
       << "\n";
   });
   {
-    p.cfg.sim.thetaDeg = p.cfg.protocol.flowAngles.front();
     Simulation sim = startSimulation(p.cfg.sim, std::move(p.initial));
     RunSession session(settings, p.cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Fresh, 0);
     session.setCheckpointTag(kSourceTag);

@@ -413,8 +413,10 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
   }
 }
 
-PreparedRun prepareRun(Settings& settings, const RunOptions& opt) {
+PreparedRun prepareRun(Settings& settings, const RunOptions& opt, StartTilt tilt) {
   RunConfig cfg = RunConfig::from(settings);
+  if (tilt == StartTilt::FirstSweepAngle)
+    cfg.sim.thetaDeg = cfg.protocol.flowAngles.front();
   InitialState initial = makeInitialState(cfg); // reads init before anything is written
   // The box of an init file becomes the run's: config.toml (and checkpoints) then say it.
   settings.set("lx", fmt::format("{}", cfg.sim.box.lx));
@@ -456,7 +458,7 @@ void cutOutputsToCheckpoint(const std::string& dirName, const Checkpoint& c) {
 }
 
 int runCommand(Settings& settings, const RunOptions& opt) {
-  PreparedRun p = prepareRun(settings, opt);
+  PreparedRun p = prepareRun(settings, opt, StartTilt::Theta);
   const FolderLock lock(opt.outDir);
   Simulation sim = startSimulation(p.cfg.sim, std::move(p.initial));
   const std::int64_t steps = std::llround(p.cfg.time / p.cfg.sim.dt);
@@ -481,9 +483,8 @@ void finishSerialSweep(Simulation& sim, TiltProtocol& protocol, RunSession& sess
 } // namespace
 
 int sweepCommand(Settings& settings, const RunOptions& opt) {
-  PreparedRun p = prepareRun(settings, opt);
+  PreparedRun p = prepareRun(settings, opt, StartTilt::FirstSweepAngle);
   const FolderLock lock(opt.outDir);
-  p.cfg.sim.thetaDeg = p.cfg.protocol.flowAngles.front();
   Simulation sim = startSimulation(p.cfg.sim, std::move(p.initial));
   RunSession session(settings, p.cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Fresh, 0);
   if (p.cfg.stiffPoint)

@@ -124,12 +124,14 @@ private:
   int fd_ = -1;
 };
 
-// A new run folder with config.toml, and the initial state (built, or read from init).
+// A new run folder with config.toml, and the initial state (built, or read from init). A sweep
+// starts at its first angle, a run at theta.
 struct PreparedRun {
   RunConfig cfg;
   InitialState initial; // started with startSimulation(cfg.sim, ...)
 };
-PreparedRun prepareRun(Settings& settings, const RunOptions& opt);
+enum class StartTilt { Theta, FirstSweepAngle };
+PreparedRun prepareRun(Settings& settings, const RunOptions& opt, StartTilt tilt);
 
 // A checkpoint's protocol state split into its tag line (see setCheckpointTag) and the rest.
 std::pair<std::string, std::string> splitCheckpointTag(const std::string& protocolState);
