@@ -69,10 +69,10 @@ TEST(CommandLine, ShortRunWritesTheRunFolderAndRepeatsFromItsConfig) {
 }
 
 // init may be a chute checkpoint: the run goes on from its exact state, contact history included,
-// under its own settings (here another tilt), in the checkpoint run's box, its clock from 0. The
-// oracle is the checkpointed simulation itself, refreshed (a list rebuild, which carries the
-// history) at the new tilt and stepped on in this process; a start without the history parts
-// from it within a few hundred steps.
+// under its own settings (here another tilt and no global damping), in the checkpoint run's box,
+// its clock and rebuild count from 0. The oracle is the checkpointed simulation itself,
+// refreshed (a list rebuild, which carries the history) at the new tilt and damping and stepped
+// on in this process; a start without the history parts from it within a few hundred steps.
 TEST(CommandLine, ARunStartsFromTheExactStateOfACheckpointUnderItsOwnSettings) {
   const fs::path dir = scratch("from_checkpoint");
   fs::create_directories(dir);
@@ -81,9 +81,10 @@ TEST(CommandLine, ARunStartsFromTheExactStateOfACheckpointUnderItsOwnSettings) {
   s.set("lx", "5");
   s.set("ly", "5");
   s.set("seed", "3");
+  s.set("damping", "0.5");
   chute::RunConfig cfg = chute::RunConfig::from(s);
   chute::Simulation sim = chute::startSimulation(cfg.sim, chute::makeInitialState(cfg));
-  sim.run(60000); // 6 tau at 24 deg: the pile has landed and flows, in contact everywhere
+  sim.run(60000); // 6 tau at 24 deg: the pile has landed, in contact everywhere
   std::size_t sheared = 0;
   for (std::size_t k = 0; k < sim.history().sx.size(); ++k)
     sheared += sim.history().touching[k] != 0 && sim.history().sx[k] != 0.0 ? 1 : 0;
@@ -99,6 +100,7 @@ TEST(CommandLine, ARunStartsFromTheExactStateOfACheckpointUnderItsOwnSettings) {
                       (dir / "source.chk").string() + " --out " + out.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
   sim.setTheta(20.0);
+  sim.setGlobalDamping(0.0);
   sim.refresh();
   sim.run(2000);
   const auto fin = chute::readLammpsData((out / "final.data").string());
@@ -110,19 +112,30 @@ TEST(CommandLine, ARunStartsFromTheExactStateOfACheckpointUnderItsOwnSettings) {
   std::size_t same = 0;
   for (std::size_t k = 0; k < fin.particles.size(); ++k) {
     const std::size_t w = slotOf.at(fin.particles.id[k]);
-    same += fin.particles.x[k] == want.x[w] && fin.particles.z[k] == want.z[w] &&
-                    fin.particles.vx[k] == want.vx[w] && fin.particles.wy[k] == want.wy[w]
+    const chute::ParticleStore& got = fin.particles;
+    same += got.x[k] == want.x[w] && got.y[k] == want.y[w] && got.z[k] == want.z[w] &&
+                    got.vx[k] == want.vx[w] && got.vy[k] == want.vy[w] &&
+                    got.vz[k] == want.vz[w] && got.wx[k] == want.wx[w] &&
+                    got.wy[k] == want.wy[w] && got.wz[k] == want.wz[w]
                 ? 1
                 : 0;
   }
   EXPECT_EQ(same, want.size()) << "spheres in the exact continued state";
   EXPECT_EQ(fin.box.lx, 5.0) << "the checkpoint's box, not --set lx";
-  EXPECT_NE(slurp(out / "config.toml").find("lx = 5"), std::string::npos);
+  const std::string config = slurp(out / "config.toml");
+  EXPECT_NE(config.find("lx = 5 "), std::string::npos) << config;
+  EXPECT_NE(config.find("n = 250 "), std::string::npos) << "the checkpoint's spheres: " << config;
   std::istringstream thermo(slurp(out / "thermo.csv"));
   std::string header, first;
   std::getline(thermo, header);
   std::getline(thermo, first);
   EXPECT_EQ(first.rfind("0,0.000000,20.0000,", 0), 0u) << first;
+  std::vector<std::string> cells;
+  std::istringstream row(first);
+  for (std::string cell; std::getline(row, cell, ',');)
+    cells.push_back(cell);
+  ASSERT_EQ(cells.size(), 11u) << first;
+  EXPECT_EQ(cells[9], "1") << "rebuilds counted from the run's start: " << first;
 
   // A damaged checkpoint as init: a one-line error naming it, and no run folder.
   const std::string whole = slurp(dir / "source.chk");
@@ -160,6 +173,10 @@ TEST(CommandLine, BadConfigFilesAndDataFilesNameTheFile) {
     std::ofstream(dir / "truncated.data")
         << "LAMMPS data\n\n3 atoms\n2 atom types\n0 5 xlo xhi\n0 5 ylo yhi\n0 5 zlo zhi\n\n"
            "Atoms # sphere\n\n1 1 1 1.909859317102744 1 1 1\n";
+    // Too small a box for the cell list at the default skin: 3 cells need 3.3 d.
+    std::ofstream(dir / "small.data")
+        << "LAMMPS data\n\n1 atoms\n2 atom types\n0 3 xlo xhi\n0 3 ylo yhi\n0 5 zlo zhi\n\n"
+           "Atoms # sphere\n\n1 1 1 1.909859317102744 1 1 1\n";
   }
   expectOneLineError(runChute("run " + (dir / "unknown.toml").string() + " --out " + out.string()),
                      "frobnicate");
@@ -184,6 +201,9 @@ TEST(CommandLine, BadConfigFilesAndDataFilesNameTheFile) {
   expectOneLineError(runChute("run --set init=" + (dir / "truncated.data").string() + " --out " +
                               out.string()),
                      "truncated.data");
+  expectOneLineError(runChute("run --set init=" + (dir / "small.data").string() + " --out " +
+                              out.string()),
+                     "small.data: box lx = 3 d, expected at least 3 neighbour cells");
   EXPECT_FALSE(fs::exists(out));
 }
 

@@ -418,9 +418,12 @@ PreparedRun prepareRun(Settings& settings, const RunOptions& opt, StartTilt tilt
   if (tilt == StartTilt::FirstSweepAngle)
     cfg.sim.thetaDeg = cfg.protocol.flowAngles.front();
   InitialState initial = makeInitialState(cfg); // reads init before anything is written
-  // The box of an init file becomes the run's: config.toml (and checkpoints) then say it.
+  // The box and sphere count of an init file become the run's: config.toml (and checkpoints)
+  // then say them.
   settings.set("lx", fmt::format("{}", cfg.sim.box.lx));
   settings.set("ly", fmt::format("{}", cfg.sim.box.ly));
+  if (!cfg.init.empty() && initial.store().mobileCount() > 0)
+    settings.set("n", fmt::format("{}", initial.store().mobileCount()));
   prepareRunFolder(opt.outDir);
   writeFileAtomically((fs::path(opt.outDir) / "config.toml").string(),
                       [&](std::ostream& o) { o << settings.toToml(); });

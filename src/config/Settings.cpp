@@ -51,7 +51,8 @@ std::vector<SettingSpec> makeSpecs() {
       {"init", K::Path, "", "",
        "LAMMPS data file (type 2 = frozen bed; contacts start without history) or chute "
        "checkpoint to start from (its exact state, contact history included, under this run's "
-       "settings; the clock starts at 0)"},
+       "settings, not the checkpoint's; the clock starts at 0); the file's spheres and box "
+       "replace n, lx, ly, seed, bed_*"},
       {"thermo_every", K::Real, "0.1", "tau", "interval of thermo.csv rows", 0, kInf, true},
       {"dump_every", K::Real, "5", "tau", "interval of dump frames (0 = final only)", 0, kInf},
       {"bulk_bottom", K::Real, "4", "d", "bulk region starts this far above the bed top", 0,

@@ -1,12 +1,28 @@
 // Bed + pile construction from one seeded generator, or reading the init file.
 #include "setup/InitialState.hpp"
 
+#include <stdexcept>
+
+#include <fmt/format.h>
+
 #include "config/Settings.hpp"
 #include "io/Checkpoint.hpp"
 #include "io/LammpsData.hpp"
 #include "setup/Random.hpp"
 
 namespace chute {
+
+namespace {
+// The file's box replaces the checked lx, ly, so it must pass the same test against the skin.
+void checkBox(const RunConfig& c, const std::string& file) {
+  const double cell = kDiameter + c.sim.skin;
+  for (auto [axis, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})
+    if (len < 3.0 * cell)
+      throw std::invalid_argument(fmt::format(
+          "{}: box {} = {} d, expected at least 3 neighbour cells, {} d (3 x (1 + skin))", file,
+          axis, len, 3.0 * cell));
+}
+} // namespace
 
 InitialState makeInitialState(RunConfig& c) {
   InitialState s;
@@ -16,12 +32,14 @@ InitialState makeInitialState(RunConfig& c) {
     from.loadTomlText(ck.configToml, c.init);
     c.sim.box.lx = from.real("lx");
     c.sim.box.ly = from.real("ly");
+    checkBox(c, c.init);
     s.exact = std::move(ck.state);
     return s;
   }
   if (!c.init.empty()) {
     LammpsState st = readLammpsData(c.init);
     c.sim.box = st.box;
+    checkBox(c, c.init);
     s.particles = std::move(st.particles);
     return s;
   }
@@ -37,6 +55,7 @@ Simulation startSimulation(const SimulationParams& params, InitialState initial)
     return Simulation(params, std::move(initial.particles));
   SimulationState st = std::move(*initial.exact);
   st.step = 0;
+  st.rebuilds = 0; // as a fresh run counts them, for the thermo table and LAMMPS comparisons
   st.thetaDeg = params.thetaDeg;
   st.globalDamping = params.globalDamping;
   Simulation sim(params, std::move(st));

@@ -28,7 +28,8 @@ class Simulation {
 public:
   Simulation(SimulationParams params, ParticleStore particles);
   // Continues exactly from an exported state; params must be those of the exporting run except
-  // tilt and global damping, which the state carries.
+  // tilt and global damping, which the state carries, unless refresh() follows at once (a list
+  // for the new skin, forces of the new law; see startSimulation).
   Simulation(SimulationParams params, SimulationState state);
   SimulationState exportState() const;
 
