@@ -86,12 +86,11 @@ RunConfig RunConfig::from(Settings& s) {
   c.stiffKn = s.real("stiff_kn");
   c.stiffKt = s.text("stiff_kt").empty() ? 2.0 / 7.0 * c.stiffKn : s.real("stiff_kt");
 
-  const double cell = kDiameter + c.sim.skin;
   for (auto [key, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})
-    if (len < 3.0 * cell)
+    if (len < minBoxSide(c.sim.skin))
       throw std::invalid_argument(fmt::format(
-          "setting '{}' = {}: expected at least 3 neighbour cells, {} d (3 x (1 + skin))", key,
-          len, 3.0 * cell));
+          "setting '{}' = {}: expected at least 3 neighbour cells, {} d (3 x (1 + skin))", key, len,
+          minBoxSide(c.sim.skin)));
   // A Hertz contact lasts about 3 (m_eff/k_n)^(2/5) v^(-1/5); ask for 20 steps in it at v = 10.
   const auto maxDt = [](double kn) {
     return 3.0 * std::pow(0.5 / kn, 0.4) * std::pow(10.0, -0.2) / 20.0;
@@ -109,6 +108,10 @@ RunConfig RunConfig::from(Settings& s) {
           c.stiffKn, dt, maxDt(c.stiffKn)));
   }
   return c;
+}
+
+double minBoxSide(double skin) {
+  return 3.0 * (kDiameter + skin);
 }
 
 double stiffTimeStep(double dt, double kn, double stiffKn) { return dt * std::sqrt(kn / stiffKn); }

@@ -43,5 +43,8 @@ struct RunConfig {
 Settings stiffSettings(const Settings& sweep);
 // The stiff point's time step: dt sqrt(kn / stiff_kn).
 double stiffTimeStep(double dt, double kn, double stiffKn);
+// The smallest lx or ly the cell list accepts: 3 neighbour cells of side d + skin, so that no
+// pair is seen twice through the periodic images.
+double minBoxSide(double skin);
 
 } // namespace chute

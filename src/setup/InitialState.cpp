@@ -15,12 +15,11 @@ namespace chute {
 namespace {
 // The file's box replaces the checked lx, ly, so it must pass the same test against the skin.
 void checkBox(const RunConfig& c, const std::string& file) {
-  const double cell = kDiameter + c.sim.skin;
   for (auto [axis, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})
-    if (len < 3.0 * cell)
+    if (len < minBoxSide(c.sim.skin))
       throw std::invalid_argument(fmt::format(
           "{}: box {} = {} d, expected at least 3 neighbour cells, {} d (3 x (1 + skin))", file,
-          axis, len, 3.0 * cell));
+          axis, len, minBoxSide(c.sim.skin)));
 }
 } // namespace
 
