@@ -74,6 +74,13 @@ template <class Bins> std::vector<double> centres(const Bins& b) {
   return v;
 }
 
+// A histogram's bin columns: x_lo, x_hi and the centre x.
+template <class Bins> void addBinColumns(Csv& t, const std::string& x, const Bins& b) {
+  t.add(x + "_lo", lowers(b));
+  t.add(x + "_hi", uppers(b));
+  t.add(x, centres(b));
+}
+
 json definitions(const AnalysisParams& p) {
   return {
       {"units", "d = m = g = 1; forces in m g, stresses in m g / d^2, energies in m g d, "
@@ -232,9 +239,7 @@ std::vector<std::string> writeAnalysisReport(const std::string& dir, const Analy
   {
     Csv t;
     t.comments = {"P(f) on linear bins: " + defs["P_f"].get<std::string>(), errors};
-    t.add("f_lo", lowers(r.contacts.fLinear));
-    t.add("f_hi", uppers(r.contacts.fLinear));
-    t.add("f", centres(r.contacts.fLinear));
+    addBinColumns(t, "f", r.contacts.fLinear);
     t.add("P", r.contacts.pfLinear);
     put("pf_linear.csv", t);
   }
@@ -243,27 +248,21 @@ std::vector<std::string> writeAnalysisReport(const std::string& dir, const Analy
     t.comments = {"P(f) on logarithmic bins (f = geometric bin centre): " +
                       defs["P_f"].get<std::string>(),
                   errors};
-    t.add("f_lo", lowers(r.contacts.fLog));
-    t.add("f_hi", uppers(r.contacts.fLog));
-    t.add("f", centres(r.contacts.fLog));
+    addBinColumns(t, "f", r.contacts.fLog);
     t.add("P", r.contacts.pfLog);
     put("pf_log.csv", t);
   }
   {
     Csv t;
     t.comments = {"P(zeta): " + defs["zeta"].get<std::string>(), errors};
-    t.add("zeta_lo", lowers(r.contacts.zeta));
-    t.add("zeta_hi", uppers(r.contacts.zeta));
-    t.add("zeta", centres(r.contacts.zeta));
+    addBinColumns(t, "zeta", r.contacts.zeta);
     t.add("P", r.contacts.pzeta);
     put("pzeta.csv", t);
   }
   {
     Csv t;
     t.comments = {"g(r): " + defs["g_r"].get<std::string>(), errors};
-    t.add("r_lo", lowers(r.gr.r));
-    t.add("r_hi", uppers(r.gr.r));
-    t.add("r", centres(r.gr.r));
+    addBinColumns(t, "r", r.gr.r);
     t.add("g", r.gr.g);
     put("gr.csv", t);
   }
@@ -271,9 +270,7 @@ std::vector<std::string> writeAnalysisReport(const std::string& dir, const Analy
     Csv t;
     t.comments = {"S(q): " + defs["S_q"].get<std::string>(), errors,
                   "modes: wave vectors in the bin per configuration (q and -q counted)"};
-    t.add("q_lo", lowers(r.sq.q));
-    t.add("q_hi", uppers(r.sq.q));
-    t.add("q", centres(r.sq.q));
+    addBinColumns(t, "q", r.sq.q);
     t.add("S", r.sq.s);
     t.add("modes", r.sq.modes);
     put("sq.csv", t);
