@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "TestSystems.hpp"
 #include "protocol/TiltProtocol.hpp"
@@ -103,6 +105,7 @@ public:
   std::vector<AngleResult> rows;
   int samples = 0;
   int checkpointCalls = 0;
+  std::vector<std::string> checkpointStage; // the stage stepped last before each request
   int killAt = -1;
   std::optional<SimulationState> savedState;
   std::string savedProtocol;
@@ -117,6 +120,7 @@ public:
   void sample(const Simulation&, double, AngleState) override { ++samples; }
   void angleDone(const AngleResult& r) override { rows.push_back(r); }
   void maybeCheckpoint(const Simulation& sim, const std::string& protocol) override {
+    checkpointStage.push_back(stages.empty() ? "" : stages.back());
     if (++checkpointCalls == killAt) {
       savedState = sim.exportState();
       savedProtocol = protocol;
@@ -172,8 +176,16 @@ TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
   TiltProtocol(quickParams(), BulkRegion{1.0, 1.0}).run(whole, plain);
   ASSERT_GT(plain.checkpointCalls, 4);
 
-  // Killed while waiting for steady flow, and while relaxing the stopped pile.
-  for (int killAt : {3, plain.checkpointCalls - 3}) {
+  // Killed while waiting for steady flow, while relaxing the pile at 0 degrees, and at the last
+  // checkpoint of each relaxation (the pile already at rest, or out of time): a resumed relaxation
+  // must test the pile before it steps, as the uninterrupted loop did.
+  std::vector<int> kills = {3, plain.checkpointCalls - 3};
+  for (std::size_t k = 0; k + 1 < plain.checkpointStage.size(); ++k)
+    if (plain.checkpointStage[k].rfind("relaxing", 0) == 0 &&
+        plain.checkpointStage[k + 1] != plain.checkpointStage[k])
+      kills.push_back(static_cast<int>(k) + 1);
+  ASSERT_EQ(kills.size(), 4u) << "the stopped pile at 8 degrees and the pile at 0 relax";
+  for (int killAt : kills) {
     Simulation first(test::densePile().params(), test::densePile().particles());
     RecordingHost killer;
     killer.killAt = killAt;

@@ -196,14 +196,16 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
       // Paper, footnote 5: extra global damping once KE < 1e-3 m g d, until KE < 1e-8 m g d.
       sim.setGlobalDamping(p_.stopDamping);
       const std::int64_t chunk = steps(sim, p_.staticSpacing);
-      // At least one chunk: a pile that was at rest before a change of tilt is not at rest after.
-      double ke = 0;
-      do {
+      // At least one chunk (waited_ is 0 on entry): a pile that was at rest before a change of
+      // tilt is not at rest after. A run resumed from a checkpoint taken in this loop tests the
+      // pile before it steps, as the uninterrupted loop does after that checkpoint.
+      double ke = measure(sim, bulk_).keTrans;
+      while (waited_ == 0 || (ke >= p_.restKE && waited_ < p_.maxRelax)) {
         host.advance(sim, chunk, "relaxing the stopped pile at " + label);
         waited_ += p_.staticSpacing;
         ke = measure(sim, bulk_).keTrans;
         host.maybeCheckpoint(sim, serialize());
-      } while (ke >= p_.restKE && waited_ < p_.maxRelax);
+      }
       std::vector<double> kes, phis;
       for (int c = 0; c < p_.staticConfigs; ++c) {
         if (c > 0)
