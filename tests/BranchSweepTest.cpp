@@ -224,8 +224,9 @@ TEST(BranchSweep, TheStiffPointRunsWithTheScaledStepAndStiffness) {
 
 // A sweep killed in its stiff point before the stiff point's first checkpoint (here: its folder
 // exists and has no checkpoint) starts the stiff point again on resume and ends with the table
-// of a sweep that was never killed.
-TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointStartsAgainOnResume) {
+// of a sweep that was never killed; one killed after the stiff point's row was written but
+// before its folder was renamed (row.json, no checkpoint) takes that row.
+TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointOrItsRenameFinishesOnResume) {
   const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
                            "--set stiff_kn=5e6";
   const fs::path whole = scratch("stiffwhole"), cut = scratch("stiffcut");
@@ -244,6 +245,13 @@ TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointStartsAgainOnResume) 
       << "the sweep ended before it could be killed";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   ASSERT_TRUE(fs::exists(stiff)) << "killed before the stiff point began";
+  // The same sweep killed between the removal of the finished stiff point's checkpoint and the
+  // rename of its folder: the finished folder of the whole run, under the running name.
+  const fs::path renameCut = scratch("stiffrename");
+  fs::copy(cut, renameCut, fs::copy_options::recursive);
+  fs::remove_all(renameCut / "angle_22.00_stiff-running");
+  fs::copy(whole / "angle_22.00_stiff", renameCut / "angle_22.00_stiff-running",
+           fs::copy_options::recursive);
   fs::remove(stiff / "checkpoint.chk"); // as if killed before its first one
 
   const Result r = runChute("resume --quiet --no-plots " + cut.string());
@@ -252,6 +260,12 @@ TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointStartsAgainOnResume) 
   EXPECT_EQ(slurp(cut / "angle_22.00_stiff" / "row.json"),
             slurp(whole / "angle_22.00_stiff" / "row.json"));
   EXPECT_FALSE(fs::exists(stiff));
+
+  const Result again = runChute("resume --quiet --no-plots " + renameCut.string());
+  ASSERT_EQ(again.exitCode, 0) << again.err;
+  EXPECT_EQ(tableRows(renameCut / "sweep.csv"), tableRows(whole / "sweep.csv"));
+  EXPECT_TRUE(fs::exists(renameCut / "angle_22.00_stiff" / "row.json"));
+  EXPECT_FALSE(fs::exists(renameCut / "angle_22.00_stiff-running"));
 }
 
 TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {

@@ -190,6 +190,12 @@ SweepRow commitBranchFolder(const fs::path& root, const fs::path& work, const Sw
   return row;
 }
 
+// A branch folder whose row.json was written but which was not renamed yet (its checkpoint is
+// removed just before the rename).
+SweepRow commitFinishedFolder(const fs::path& work) {
+  return commitBranchFolder(parentOf(work), work, readRowFile((work / kRowFile).string()));
+}
+
 // Closing files, the exact end state (the collector continues from it), the row, the rename.
 SweepRow completeBranch(const fs::path& root, const fs::path& work, const Settings& settings,
                         const Simulation& sim, const TiltProtocol& protocol, RunSession& session) {
@@ -736,6 +742,8 @@ std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const Run
   if (st.status == Status::Done)
     return st.row;
   if (st.status == Status::Running) {
+    if (!fs::exists(st.folder / kCheckpointFile)) // finished, killed before its rename
+      return commitFinishedFolder(st.folder);
     Checkpoint c = readCheckpoint((st.folder / kCheckpointFile).string());
     auto [tag, state] = splitCheckpointTag(c.protocolState);
     return resumeBranch(st.folder, std::move(c), job, state, opt);
@@ -769,7 +777,7 @@ bool resumeBranchSweepWithoutCheckpoint(const std::string& runDir, const RunOpti
   const fs::path dir = cleanPath(runDir);
   const bool running = isBranchFolder(runDir);
   if (running && fs::exists(dir / kRowFile)) { // finished, killed before its rename
-    commitBranchFolder(parentOf(dir), dir, readRowFile((dir / kRowFile).string()));
+    commitFinishedFolder(dir);
     exitCode = 0;
     return true;
   }
