@@ -2,6 +2,7 @@
 // and an interrupted protocol that resumes from a checkpoint into the same state, bit for bit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -118,6 +119,8 @@ public:
     sim.run(steps);
   }
   void sample(const Simulation&, double, AngleState) override { ++samples; }
+  int discards = 0;
+  void discardSamples() override { ++discards; }
   void angleDone(const AngleResult& r) override { rows.push_back(r); }
   void maybeCheckpoint(const Simulation& sim, const std::string& protocol) override {
     checkpointStage.push_back(stages.empty() ? "" : stages.back());
@@ -206,6 +209,37 @@ TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
     }
     EXPECT_EQ(protocol.results().back().ke, plain.rows.back().ke);
   }
+}
+
+// Near the angle of repose a flow may pass the stationarity test and stop during its average:
+// that angle is a stopped one (relaxed and measured at rest), not an average of flow and rest.
+TEST(TiltProtocol, AFlowThatStopsDuringItsAverageIsAStoppedAngle) {
+  TiltProtocolParams p = quickParams();
+  p.stationarity.blocks = 2;    // steady after two blocks (1 tau) ...
+  p.stationarity.keDrift = 100; // ... whatever the trend
+  p.stationarity.phiDrift = 1;
+  p.average = 6; // at 8 degrees the pile stops well inside this
+  Simulation sim(test::densePile().params(), test::densePile().particles());
+  RecordingHost host;
+  TiltProtocol protocol(p, BulkRegion{1.0, 1.0});
+  protocol.run(sim, host);
+  ASSERT_EQ(host.rows.size(), 3u);
+  EXPECT_EQ(host.rows[0].state, AngleState::Flowing);
+  EXPECT_EQ(host.rows[1].thetaDeg, 8.0);
+  EXPECT_EQ(host.rows[1].state, AngleState::Stopped);
+  EXPECT_LT(host.rows[1].ke, 1e-6);
+  EXPECT_EQ(host.rows[1].configurations, p.staticConfigs);
+  EXPECT_EQ(host.rows[2].state, AngleState::Static);
+  EXPECT_EQ(host.discards, 1);
+  EXPECT_EQ(protocol.lastFlowing(), 24.0);
+  EXPECT_EQ(protocol.firstStopped(), 8.0);
+  // The stop was found in the average, after the test had passed.
+  const auto at = [&](const std::string& s) {
+    return std::find(host.stages.begin(), host.stages.end(), s) - host.stages.begin();
+  };
+  EXPECT_LT(at("averaging steady flow at 8 deg"), at("relaxing the stopped pile at 8 deg"));
+  EXPECT_LT(at("relaxing the stopped pile at 8 deg"),
+            static_cast<std::ptrdiff_t>(host.stages.size()));
 }
 
 namespace {

@@ -47,6 +47,7 @@ public:
   void begin(const Simulation& sim); // a thermo row and dump frame of the starting state
   void advance(Simulation& sim, std::int64_t steps, const std::string& stage) override;
   void sample(const Simulation& sim, double thetaDeg, AngleState state) override;
+  void discardSamples() override { angleAnalysis_.reset(); }
   void angleDone(const AngleResult& r) override;
   void angleEnded(const Simulation& sim, const AngleResult& r, std::size_t angleIndex) override;
   void maybeCheckpoint(const Simulation& sim, const std::string& protocolState) override;

@@ -176,14 +176,31 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
           std::max<std::int64_t>(1, std::llround(p_.average / p_.sampleEvery)));
       // Sample by sample, with a checkpoint allowed after each: a resumed run continues the
       // average where it was (the host's checkpoint carries its analysis of the samples).
+      bool stopped = false;
       while (averageKe_.size() < n) {
         host.advance(sim, sampleSteps, "averaging steady flow at " + label);
         const Observables o = measure(sim, bulk_);
+        // A flow near the angle of repose may pass the test and still stop (footnote 5 applies
+        // whenever KE falls below stop_ke): the angle is then a stopped one, not an average of
+        // flow and rest.
+        if (o.keTrans < p_.stopKE) {
+          stopped = true;
+          break;
+        }
         averageKe_.push_back(o.keTrans);
         averagePhi_.push_back(o.phiBulk);
         host.sample(sim, theta_, AngleState::Flowing);
         if (averageKe_.size() < n)
           host.maybeCheckpoint(sim, serialize());
+      }
+      if (stopped) {
+        averageKe_.clear();
+        averagePhi_.clear();
+        host.discardSamples();
+        stage_ = Stage::Relax;
+        waited_ = 0;
+        host.maybeCheckpoint(sim, serialize());
+        continue;
       }
       const MeanError k = blockAverage(averageKe_), f = blockAverage(averagePhi_);
       averageKe_.clear();

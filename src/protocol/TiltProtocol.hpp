@@ -60,6 +60,9 @@ public:
   virtual ~ProtocolHost() = default;
   virtual void advance(Simulation& sim, std::int64_t steps, const std::string& stage) = 0;
   virtual void sample(const Simulation& sim, double thetaDeg, AngleState state) = 0;
+  // Forget the samples of the angle under way: its flow stopped during the average, and the
+  // angle is measured again as a stopped pile.
+  virtual void discardSamples() = 0;
   virtual void angleDone(const AngleResult& r) = 0;
   // Called at block boundaries and after each sample of an average (after sample()); the host
   // decides whether the interval calls for a checkpoint.
