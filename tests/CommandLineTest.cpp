@@ -11,6 +11,8 @@
 #include <vector>
 #include <sys/wait.h>
 
+#include <nlohmann/json.hpp>
+
 #include "ScratchFiles.hpp"
 #include "TestSystems.hpp"
 #include "config/Settings.hpp"
@@ -298,6 +300,23 @@ TEST(CommandLine, SweepWarnsOfAPileThatDidNotRelaxWithinMaxRelax) {
                          " deg did not relax below rest_ke (1e-14 m g d) within max_relax (0.5"),
               std::string::npos)
         << r.err;
+}
+
+// A flow that passes the stationarity test and stops during its average is a stopped angle, and
+// its analysis holds the configurations at rest only, none of the flowing samples before the stop.
+TEST(CommandLine, ASweepDropsTheSamplesOfAFlowThatStopsDuringItsAverage) {
+  const fs::path out = scratch("stopinaverage");
+  const Result r = runChute("sweep --quick --no-plots --quiet --set n=300 --set lx=5 --set ly=5 "
+                            "--set sweep_angles=24,8 --set sweep_min_angle=8 "
+                            "--set stiff_point=false --set steady_blocks=2 "
+                            "--set steady_ke_drift=100 --set steady_phi_drift=1 "
+                            "--set average_time=8 --set static_configs=2 --out " +
+                            out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string table = slurp(out / "sweep.csv");
+  ASSERT_NE(table.find("\n8,stopped,"), std::string::npos) << table;
+  const auto analysis = nlohmann::json::parse(slurp(out / "angle_08.00_stopped" / "analysis.json"));
+  EXPECT_EQ(analysis["frames"].get<int>(), 2) << "the two static configurations only";
 }
 
 // A data file whose bed spheres have another mass than m is refused: the law takes them as m.

@@ -118,10 +118,22 @@ public:
       stages.push_back(stage);
     sim.run(steps);
   }
-  void sample(const Simulation&, double, AngleState) override { ++samples; }
   int discards = 0;
-  void discardSamples() override { ++discards; }
-  void angleDone(const AngleResult& r) override { rows.push_back(r); }
+  int angleSamples = 0;        // kept samples of the angle under way
+  std::vector<int> rowSamples; // kept samples of each row
+  void sample(const Simulation&, double, AngleState) override {
+    ++samples;
+    ++angleSamples;
+  }
+  void discardSamples() override {
+    ++discards;
+    angleSamples = 0;
+  }
+  void angleDone(const AngleResult& r) override {
+    rows.push_back(r);
+    rowSamples.push_back(angleSamples);
+    angleSamples = 0;
+  }
   void maybeCheckpoint(const Simulation& sim, const std::string& protocol) override {
     checkpointStage.push_back(stages.empty() ? "" : stages.back());
     if (++checkpointCalls == killAt) {
@@ -173,6 +185,36 @@ TEST(TiltProtocol, RunsEveryStageAndBracketsTheAngleOfRepose) {
   EXPECT_EQ(sim.params().thetaDeg, 0.0);
 }
 
+namespace {
+// The protocol killed at its killAt-th checkpoint request and resumed from that checkpoint ends
+// in the state and with the rows of the uninterrupted run (whole, recorded by plain).
+void expectResumedLikeWhole(const TiltProtocolParams& p, int killAt, const Simulation& whole,
+                            const RecordingHost& plain) {
+  SCOPED_TRACE(testing::Message() << "kill at checkpoint request " << killAt);
+  Simulation first(test::densePile().params(), test::densePile().particles());
+  RecordingHost killer;
+  killer.killAt = killAt;
+  EXPECT_THROW(TiltProtocol(p, BulkRegion{1.0, 1.0}).run(first, killer), RecordingHost::Killed);
+  ASSERT_TRUE(killer.savedState.has_value());
+  Simulation resumed(test::densePile().params(), *killer.savedState);
+  RecordingHost rest;
+  TiltProtocol protocol(p, BulkRegion{1.0, 1.0});
+  protocol.run(resumed, rest, killer.savedProtocol);
+  ASSERT_EQ(protocol.results().size(), plain.rows.size());
+  for (std::size_t k = 0; k < plain.rows.size(); ++k) {
+    EXPECT_EQ(protocol.results()[k].state, plain.rows[k].state);
+    EXPECT_EQ(protocol.results()[k].ke, plain.rows[k].ke);
+  }
+  EXPECT_EQ(resumed.stepCount(), whole.stepCount());
+  const auto& a = whole.particles();
+  const auto& b = resumed.particles();
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a.x[k], b.x[k]);
+    ASSERT_EQ(a.vz[k], b.vz[k]);
+  }
+}
+} // namespace
+
 TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
   Simulation whole(test::densePile().params(), test::densePile().particles());
   RecordingHost plain;
@@ -188,27 +230,8 @@ TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
         plain.checkpointStage[k + 1] != plain.checkpointStage[k])
       kills.push_back(static_cast<int>(k) + 1);
   ASSERT_EQ(kills.size(), 4u) << "the stopped pile at 8 degrees and the pile at 0 relax";
-  for (int killAt : kills) {
-    Simulation first(test::densePile().params(), test::densePile().particles());
-    RecordingHost killer;
-    killer.killAt = killAt;
-    EXPECT_THROW(TiltProtocol(quickParams(), BulkRegion{1.0, 1.0}).run(first, killer),
-                 RecordingHost::Killed);
-    ASSERT_TRUE(killer.savedState.has_value());
-    Simulation resumed(test::densePile().params(), *killer.savedState);
-    RecordingHost rest;
-    TiltProtocol protocol(quickParams(), BulkRegion{1.0, 1.0});
-    protocol.run(resumed, rest, killer.savedProtocol);
-    ASSERT_EQ(protocol.results().size(), plain.rows.size()) << "kill at " << killAt;
-    EXPECT_EQ(resumed.stepCount(), whole.stepCount());
-    const auto& a = whole.particles();
-    const auto& b = resumed.particles();
-    for (std::size_t k = 0; k < a.size(); ++k) {
-      ASSERT_EQ(a.x[k], b.x[k]) << "kill at " << killAt;
-      ASSERT_EQ(a.vz[k], b.vz[k]);
-    }
-    EXPECT_EQ(protocol.results().back().ke, plain.rows.back().ke);
-  }
+  for (int killAt : kills)
+    expectResumedLikeWhole(quickParams(), killAt, whole, plain);
 }
 
 // Near the angle of repose a flow may pass the stationarity test and stop during its average:
@@ -231,6 +254,7 @@ TEST(TiltProtocol, AFlowThatStopsDuringItsAverageIsAStoppedAngle) {
   EXPECT_EQ(host.rows[1].configurations, p.staticConfigs);
   EXPECT_EQ(host.rows[2].state, AngleState::Static);
   EXPECT_EQ(host.discards, 1);
+  EXPECT_EQ(host.rowSamples[1], p.staticConfigs) << "the configurations at rest only";
   EXPECT_EQ(protocol.lastFlowing(), 24.0);
   EXPECT_EQ(protocol.firstStopped(), 8.0);
   // The stop was found in the average, after the test had passed.
@@ -240,6 +264,17 @@ TEST(TiltProtocol, AFlowThatStopsDuringItsAverageIsAStoppedAngle) {
   EXPECT_LT(at("averaging steady flow at 8 deg"), at("relaxing the stopped pile at 8 deg"));
   EXPECT_LT(at("relaxing the stopped pile at 8 deg"),
             static_cast<std::ptrdiff_t>(host.stages.size()));
+
+  // Killed in the average before the stop (the resumed average must find the same stop), and at
+  // the checkpoint right after it (the angle already a stopped one).
+  std::vector<int> kills;
+  for (std::size_t k = 0; k + 1 < host.checkpointStage.size(); ++k)
+    if (host.checkpointStage[k] == "averaging steady flow at 8 deg" &&
+        host.checkpointStage[k + 1] != host.checkpointStage[k])
+      kills = {static_cast<int>(k), static_cast<int>(k) + 1};
+  ASSERT_EQ(kills.size(), 2u);
+  for (int killAt : kills)
+    expectResumedLikeWhole(p, killAt, sim, host);
 }
 
 namespace {

@@ -733,7 +733,7 @@ std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const Run
   const fs::path root = cleanPath(runDir);
   const fs::path source = root / kStiffSourceFile;
   if (!fs::exists(source)) {
-    std::cerr << "note: no stiff point: the last of sweep_angles was not reached flowing\n";
+    std::cerr << "note: no stiff point: the flow stopped at or before the last of sweep_angles\n";
     return std::nullopt;
   }
   const SweepSource src = loadSettingsFrom(source);
@@ -742,7 +742,9 @@ std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const Run
   if (st.status == Status::Done)
     return st.row;
   if (st.status == Status::Running) {
-    if (!fs::exists(st.folder / kCheckpointFile)) // finished, killed before its rename
+    // restartIfUnstarted removed a folder with neither checkpoint nor row: this one has its
+    // row, so the stiff point finished and was killed before its rename.
+    if (!fs::exists(st.folder / kCheckpointFile))
       return commitFinishedFolder(st.folder);
     Checkpoint c = readCheckpoint((st.folder / kCheckpointFile).string());
     auto [tag, state] = splitCheckpointTag(c.protocolState);

@@ -64,8 +64,9 @@ public:
   // angle is measured again as a stopped pile.
   virtual void discardSamples() = 0;
   virtual void angleDone(const AngleResult& r) = 0;
-  // Called at block boundaries and after each sample of an average (after sample()); the host
-  // decides whether the interval calls for a checkpoint.
+  // Called wherever a run may resume from (block boundaries, each sample of an average, each
+  // chunk of a relaxation, each finished row); the host decides whether the interval calls for a
+  // checkpoint.
   virtual void maybeCheckpoint(const Simulation& sim, const std::string& protocolState) = 0;
   // Called right after angleDone with the state the angle ended in and the angle's index (the
   // listed angles first, then the steps below them); a host may keep that state, e.g. as the
