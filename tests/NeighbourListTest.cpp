@@ -502,3 +502,30 @@ TEST(ContactKernel, SetupPassLeavesTheHistoryBitForBitAndAStepAdvancesIt) {
     moved += history.sx[k] != pile.history().sx[k] ? 1 : 0;
   EXPECT_GT(moved, 0u);
 }
+
+// The settings check and the cell list apply one rule: for every skin, the smallest side the
+// settings accept is a side the cell list bins, and the double just below it fails both (with
+// skin 0.342, 3 (1 + skin) = 4.026 rounds to a side the cell list divides into only 2 cells;
+// with others the double below 3 (1 + skin) still makes 3 cells).
+TEST(NeighbourList, TheSmallestBoxTheSettingsAcceptIsOneTheCellListBins) {
+  int roundedShort = 0, roundedLong = 0;
+  for (int k = 0; k <= 2000; ++k) {
+    const double skin = 0.001 * k, cell = kDiameter + skin, side = minBoxSide(skin);
+    const double below = std::nextafter(side, 0.0);
+    roundedShort += side > 3.0 * cell;
+    roundedLong += side < 3.0 * cell;
+    ASSERT_TRUE(fitsCellList(side, skin)) << "skin " << skin;
+    ASSERT_FALSE(fitsCellList(below, skin)) << "skin " << skin;
+    ParticleStore one;
+    one.add(0, ParticleType::Mobile, 0.5, 0.5, 0.5);
+    MortonCellList cells;
+    EXPECT_NO_THROW(cells.sortAndBin(one, PeriodicBox{side, side}, cell)) << "skin " << skin;
+    EXPECT_EQ(cells.nx(), 3);
+    EXPECT_THROW(cells.sortAndBin(one, PeriodicBox{below, side}, cell), std::invalid_argument)
+        << "skin " << skin;
+    EXPECT_THROW(cells.sortAndBin(one, PeriodicBox{side, below}, cell), std::invalid_argument)
+        << "skin " << skin;
+  }
+  EXPECT_GT(roundedShort, 100) << "skins where 3 (1 + skin) falls short of 3 cells";
+  EXPECT_GT(roundedLong, 100) << "skins where a side below 3 (1 + skin) makes 3 cells";
+}

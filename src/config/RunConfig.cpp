@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "model/Units.hpp"
+#include "neighbours/MortonCellList.hpp"
 
 namespace chute {
 
@@ -87,7 +88,7 @@ RunConfig RunConfig::from(Settings& s) {
   c.stiffKt = s.text("stiff_kt").empty() ? 2.0 / 7.0 * c.stiffKn : s.real("stiff_kt");
 
   for (auto [key, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})
-    if (len < minBoxSide(c.sim.skin))
+    if (!fitsCellList(len, c.sim.skin))
       throw std::invalid_argument(fmt::format(
           "setting '{}' = {}: expected at least 3 neighbour cells, {} d (3 x (1 + skin))", key, len,
           minBoxSide(c.sim.skin)));
@@ -110,8 +111,19 @@ RunConfig RunConfig::from(Settings& s) {
   return c;
 }
 
+bool fitsCellList(double side, double skin) {
+  return MortonCellList::cellsAcross(side, kDiameter + skin) >= MortonCellList::kMinCellsAcross;
+}
+
 double minBoxSide(double skin) {
-  return 3.0 * (kDiameter + skin);
+  // 3 (1 + skin) rounded may fall a hair either side of the cell list's own division: step to
+  // the exact edge.
+  double side = MortonCellList::kMinCellsAcross * (kDiameter + skin);
+  while (!fitsCellList(side, skin))
+    side = std::nextafter(side, 2.0 * side);
+  while (fitsCellList(std::nextafter(side, 0.0), skin))
+    side = std::nextafter(side, 0.0);
+  return side;
 }
 
 double stiffTimeStep(double dt, double kn, double stiffKn) { return dt * std::sqrt(kn / stiffKn); }

@@ -43,8 +43,11 @@ struct RunConfig {
 Settings stiffSettings(const Settings& sweep);
 // The stiff point's time step: dt sqrt(kn / stiff_kn).
 double stiffTimeStep(double dt, double kn, double stiffKn);
-// The smallest lx or ly the cell list accepts: 3 neighbour cells of side d + skin, so that no
-// pair is seen twice through the periodic images.
+// Whether the cell list accepts side as lx or ly: MortonCellList::kMinCellsAcross cells of
+// side d + skin, so that no pair is seen twice through the periodic images. The test is the
+// cell list's own, so that a box the settings pass never fails there.
+bool fitsCellList(double side, double skin);
+// The smallest side that fits, for messages.
 double minBoxSide(double skin);
 
 } // namespace chute

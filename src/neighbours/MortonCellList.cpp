@@ -38,13 +38,12 @@ void MortonCellList::cellOf(double x, double y, double z, int& cx, int& cy, int&
 
 void MortonCellList::setGeometry(ParticleStore& store, const PeriodicBox& box, double minCell) {
   const std::size_t n = store.size();
-  nx_ = static_cast<int>(std::floor(box.lx / minCell));
-  ny_ = static_cast<int>(std::floor(box.ly / minCell));
-  // The 27-cell stencil with periodic wrap visits each cell once only with 3 or more cells.
-  if (nx_ < 3 || ny_ < 3)
+  nx_ = cellsAcross(box.lx, minCell);
+  ny_ = cellsAcross(box.ly, minCell);
+  if (nx_ < kMinCellsAcross || ny_ < kMinCellsAcross)
     throw std::invalid_argument(fmt::format(
-        "box {} x {} d is too small: lx and ly must each be at least 3 neighbour cells ({} d)",
-        box.lx, box.ly, 3 * minCell));
+        "box {} x {} d is too small: lx and ly must each be at least {} neighbour cells ({} d)",
+        box.lx, box.ly, kMinCellsAcross, kMinCellsAcross * minCell));
   wx_ = box.lx / nx_;
   wy_ = box.ly / ny_;
   wz_ = minCell;

@@ -2,6 +2,7 @@
 // row by row (or, between reorders, an index of slots per cell).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,14 @@ enum class CellOrder { Morton, Rows };
 // memory nearly in order.
 class MortonCellList {
 public:
+  // The 27-cell stencil with periodic wrap visits each cell once only with 3 or more cells
+  // along x and y.
+  static constexpr int kMinCellsAcross = 3;
+  // Cells along a periodic side of the given length, each at least minCell wide.
+  static int cellsAcross(double length, double minCell) {
+    return static_cast<int>(std::floor(length / minCell));
+  }
+
   explicit MortonCellList(CellOrder order = CellOrder::Rows) : cellOrder_(order) {}
   // Folds positions into the box, sorts the store by (rank of the cell in the cell order, id),
   // and records the slot range of every cell. Cells are at least minCell wide in every direction.

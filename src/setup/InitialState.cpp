@@ -16,7 +16,7 @@ namespace {
 // The file's box replaces the checked lx, ly, so it must pass the same test against the skin.
 void checkBox(const RunConfig& c, const std::string& file) {
   for (auto [axis, len] : {std::pair{"lx", c.sim.box.lx}, std::pair{"ly", c.sim.box.ly}})
-    if (len < minBoxSide(c.sim.skin))
+    if (!fitsCellList(len, c.sim.skin))
       throw std::invalid_argument(fmt::format(
           "{}: box {} = {} d, expected at least 3 neighbour cells, {} d (3 x (1 + skin))", file,
           axis, len, minBoxSide(c.sim.skin)));
