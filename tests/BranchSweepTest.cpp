@@ -268,6 +268,58 @@ TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointOrItsRenameFinishesOn
   EXPECT_FALSE(fs::exists(renameCut / "angle_22.00_stiff-running"));
 }
 
+// A last listed angle that does not flow steadily (5 degrees: it stops) has no steady flow to
+// stiffen: the stiff point goes to the lowest listed angle that did, 22 degrees, from the state
+// that ended it. Serially that is the state of a sweep whose list ends at 22 (the same run up to
+// there), and the stiff point is that sweep's, row for row; in a branch sweep it is the 22
+// degree branch's end state. With no steady angle at all there is no stiff point.
+TEST(BranchSweep, TheStiffPointGoesToTheLowestListedAngleThatFlowedSteadily) {
+  // (Three blocks in the trend: time enough for the 1 degree flow to stop.)
+  const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
+                           "--set steady_blocks=3 --set stiff_kn=5e6";
+  const fs::path to22 = scratch("lowest22"), to1 = scratch("lowest1"), par = scratch("lowestpar");
+  ASSERT_EQ(runChute(kTiny + fast + " --out " + to22.string()).exitCode, 0);
+  const std::string listed1 =
+      kTiny + fast + " --set sweep_angles=24,23,22,1 --set sweep_min_angle=1";
+  const Result serial = runChute(listed1 + " --out " + to1.string());
+  ASSERT_EQ(serial.exitCode, 0) << serial.err;
+  const std::string rows = tableRows(to1 / "sweep.csv");
+  std::printf("[ last listed angle 1 ]\n%s", rows.c_str());
+  ASSERT_NE(rows.find("\n1,stopped,"), std::string::npos);
+  ASSERT_NE(rows.find("\n22,flowing,"), std::string::npos);
+  EXPECT_FALSE(fs::exists(to1 / "angle_01.00_stiff"));
+  ASSERT_TRUE(fs::exists(to1 / "angle_22.00_stiff" / "row.json"));
+  expectSameState(readCheckpoint((to1 / "stiff_source.chk").string()).state,
+                  readCheckpoint((to22 / "stiff_source.chk").string()).state);
+  EXPECT_EQ(slurp(to1 / "angle_22.00_stiff" / "row.json"),
+            slurp(to22 / "angle_22.00_stiff" / "row.json"));
+  const std::string last = rows.substr(rows.rfind('\n', rows.size() - 2) + 1);
+  EXPECT_EQ(last.rfind("22,", 0), 0u) << last;
+  EXPECT_NE(last.find(",5000000\n"), std::string::npos) << last;
+
+  const Result branches = runChute(listed1 + " --branches --jobs 2 --out " + par.string());
+  ASSERT_EQ(branches.exitCode, 0) << branches.err;
+  ASSERT_TRUE(fs::exists(par / "angle_22.00_flowing" / "final.chk"));
+  ASSERT_TRUE(fs::exists(par / "angle_01.00_stopped" / "row.json"));
+  EXPECT_FALSE(fs::exists(par / "angle_01.00_stiff"));
+  ASSERT_TRUE(fs::exists(par / "angle_22.00_stiff" / "row.json"));
+  expectSameState(readCheckpoint((par / "stiff_source.chk").string()).state,
+                  finalState(par / "angle_22.00_flowing"));
+  EXPECT_NE(slurp(par / "sweep.csv").find("\n22,flowing,"), std::string::npos);
+  EXPECT_NE(slurp(par / "sweep.csv").find(",5000000\n"), std::string::npos);
+
+  const fs::path none = scratch("lowestnone");
+  const Result unsteady = runChute(kTiny + " --set steady_ke_drift=1e-9 --out " + none.string());
+  ASSERT_EQ(unsteady.exitCode, 0) << unsteady.err;
+  EXPECT_EQ(slurp(none / "sweep.csv").find(",flowing,"), std::string::npos);
+  EXPECT_NE(unsteady.err.find("no stiff point: no angle of sweep_angles flowed steadily"),
+            std::string::npos)
+      << unsteady.err;
+  EXPECT_FALSE(fs::exists(none / "stiff_source.chk"));
+  for (const auto& e : fs::directory_iterator(none))
+    EXPECT_EQ(e.path().filename().string().find("_stiff"), std::string::npos) << e.path();
+}
+
 TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
   const fs::path run = scratch("pool");
   const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1";

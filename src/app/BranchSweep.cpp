@@ -149,11 +149,6 @@ std::vector<Job> flowingJobs(const RunConfig& cfg) {
   return jobs;
 }
 
-Job stiffJob(const RunConfig& cfg) {
-  const auto& a = cfg.protocol.flowAngles;
-  return {Kind::Stiff, a.size() - 1, a.back()};
-}
-
 Job lastJob(const RunConfig& cfg) {
   const auto& a = cfg.protocol.flowAngles;
   return {Kind::Sweep, a.size() - 1, a.back()};
@@ -166,12 +161,48 @@ std::string angleList(const RunConfig& cfg) {
   return s;
 }
 
-void configureBranchSession(RunSession& session, const fs::path& root, const RunConfig& cfg,
-                            const Job& job) {
+// The stiff point of the source in file (stiff_source.chk).
+Job stiffJobFrom(const fs::path& file) {
+  const Checkpoint c = readCheckpoint(file.string());
+  Settings settings;
+  settings.loadTomlText(c.configToml, file.string());
+  const RunConfig cfg = RunConfig::from(settings);
+  const std::size_t i = stiffSourceIndex(c, cfg, file.string());
+  return {Kind::Stiff, i, cfg.protocol.flowAngles[i]};
+}
+
+// Where a branch sweep's stiff point stands: Ready (its angle is known), Pending (a listed angle
+// below the lowest steady one found so far is not done), or None (none flowed steadily).
+struct StiffPlan {
+  enum State { Pending, None, Ready } state = Pending;
+  Job job;
+};
+
+// Each branch's end state is its folder's final.chk (the first angle's, branch_source.chk). Once
+// the lowest steadily flowing angle is known, its state is copied to stiff_source.chk, the file
+// the stiff point starts from in a serial sweep too (which writes it as it goes).
+StiffPlan planStiffPoint(const fs::path& root, const RunConfig& cfg) {
+  const fs::path file = root / kStiffSourceFile;
+  if (fs::exists(file))
+    return {StiffPlan::Ready, stiffJobFrom(file)};
+  const auto& a = cfg.protocol.flowAngles;
+  for (std::size_t i = a.size(); i-- > 0;) {
+    const JobStatus st = statusOf(root, {Kind::Sweep, i, a[i]});
+    if (st.status != Status::Done)
+      return {StiffPlan::Pending, {}};
+    if (!isStiffSourceRow(st.row->r))
+      continue;
+    const fs::path from = i == 0 ? root / kBranchSourceFile : st.folder / kFinalState;
+    const Checkpoint c = readCheckpoint(from.string());
+    writeStiffSource(file.string(), c.configToml, c.state, i);
+    return {StiffPlan::Ready, {Kind::Stiff, i, a[i]}};
+  }
+  return {StiffPlan::None, {}};
+}
+
+void configureBranchSession(RunSession& session, const Job& job) {
   session.setCheckpointTag(fmt::format("branch {} {}", kindName(job.kind), job.index));
   session.setRowKind(kindName(job.kind));
-  if (job.kind == Kind::Sweep && cfg.stiffPoint && job.index == cfg.protocol.flowAngles.size() - 1)
-    session.keepStateAfterAngle(job.index, (root / kStiffSourceFile).string());
 }
 
 // The row is safe in row.json: drop the checkpoint and give the folder its final name.
@@ -250,7 +281,7 @@ SweepRow runBranchFresh(const fs::path& root, const Job& job, const RunOptions& 
                              CHUTE_VERSION, label(job), sourceFile.string(), sim.time(),
                              cfg.sim.contact.kn, cfg.sim.dt, omp_get_max_threads(), work.string());
   RunSession session(settings, cfg, opt, RunSession::Mode::Branch, RunSession::Start::Fresh, 0);
-  configureBranchSession(session, root, cfg, job);
+  configureBranchSession(session, job);
   session.begin(sim);
   TiltProtocol protocol(cfg.protocol, cfg.bulk);
   protocol.startAt(job.index);
@@ -278,7 +309,7 @@ SweepRow resumeBranch(const fs::path& work, Checkpoint c, const Job& jobIn,
     std::cerr << fmt::format("chute: resuming the {} branch in {} at t = {:.4g} tau\n", label(job),
                              work.string(), sim.time());
   RunSession session(settings, cfg, opt, RunSession::Mode::Branch, RunSession::Start::Resumed, 0);
-  configureBranchSession(session, root, cfg, job);
+  configureBranchSession(session, job);
   protocol.stopAfter(job.index);
   protocol.restore(protocolState);
   session.restoreRows(protocol.results());
@@ -361,14 +392,20 @@ pid_t launch(const std::vector<std::string>& args, const fs::path& log, int thre
 void runBranchesLocally(const fs::path& root, const SweepSource& src, int jobs,
                         const RunOptions& opt) {
   const int threads = std::max(1, omp_get_max_threads() / jobs);
-  const Job last = lastJob(src.cfg), stiff = stiffJob(src.cfg);
-  auto stiffDue = [&] {
-    return src.cfg.stiffPoint && fs::exists(root / kStiffSourceFile) &&
-           statusOf(root, stiff).status != Status::Done;
-  };
+  const Job last = lastJob(src.cfg);
   // The last angle first: the stiff point (the longest job, dt ten times smaller) starts from
-  // its end state.
+  // its end state as soon as it is done, if it flowed steadily.
   std::deque<Job> queue;
+  bool stiffQueued = false;
+  auto queueStiffIfDue = [&] {
+    if (!src.cfg.stiffPoint || stiffQueued)
+      return;
+    const StiffPlan plan = planStiffPoint(root, src.cfg);
+    if (plan.state == StiffPlan::Ready && statusOf(root, plan.job).status != Status::Done) {
+      queue.push_front(plan.job);
+      stiffQueued = true;
+    }
+  };
   std::vector<Job> order = {last};
   for (const Job& j : flowingJobs(src.cfg))
     if (j.index != last.index)
@@ -376,8 +413,7 @@ void runBranchesLocally(const fs::path& root, const SweepSource& src, int jobs,
   for (const Job& j : order)
     if (statusOf(root, j).status != Status::Done)
       queue.push_back(j);
-  if (statusOf(root, last).status == Status::Done && stiffDue())
-    queue.push_front(stiff);
+  queueStiffIfDue();
   fs::create_directories(root / kLogs);
   auto logOf = [&](const Job& j) {
     return root / kLogs /
@@ -427,8 +463,8 @@ void runBranchesLocally(const fs::path& root, const SweepSource& src, int jobs,
         std::cerr << fmt::format("chute: the {} branch is done ({} finished, {} running, {} "
                                  "waiting)\n",
                                  label(j), finished, running.size(), queue.size());
-      if (j.kind == Kind::Sweep && j.index == last.index && stiffDue())
-        queue.push_front(stiff);
+      if (j.kind == Kind::Sweep)
+        queueStiffIfDue();
     } else {
       const std::string why = WIFEXITED(status)
                                   ? fmt::format("exit code {}", WEXITSTATUS(status))
@@ -475,7 +511,8 @@ int afterSource(const fs::path& root, const RunOptions& opt, bool local = false)
         "then gather them with\n  chute sweep --collect {}\n",
         (root / kBranchSourceFile).string(), root.string(), angleList(src.cfg),
         src.cfg.stiffPoint
-            ? fmt::format("and, once the {:g} deg branch is done,\n  chute branch {} --stiff\n",
+            ? fmt::format("and, once the branches are done (the {:g} deg one alone if it flowed "
+                          "steadily),\n  chute branch {} --stiff\n",
                           lastJob(src.cfg).theta, root.string())
             : "",
         root.string());
@@ -587,11 +624,11 @@ int collectInto(const fs::path& root, const RunOptions& optIn) {
     note(j, statusOf(root, j));
   const JobStatus lastStatus = statusOf(root, lastJob(src.cfg));
   if (src.cfg.stiffPoint) {
-    const Job stiff = stiffJob(src.cfg);
-    if (lastStatus.status != Status::Done)
-      missing.push_back(fmt::format("{} (after the {:g} deg branch)", label(stiff), stiff.theta));
-    else if (lastStatus.row->r.state != AngleState::Stopped)
-      note(stiff, statusOf(root, stiff));
+    const StiffPlan plan = planStiffPoint(root, src.cfg);
+    if (plan.state == StiffPlan::Pending)
+      missing.push_back("the stiff point (once the branches are done)");
+    else if (plan.state == StiffPlan::Ready)
+      note(plan.job, statusOf(root, plan.job));
   }
   const std::vector<SweepRow> rows = gatherRows(root.string());
   writeSweepTable(root.string(), rows);
@@ -689,12 +726,16 @@ int branchCommand(const std::string& runDir, const std::string& angle, bool stif
     if (!src.cfg.stiffPoint)
       throw std::invalid_argument(
           fmt::format("--stiff: the sweep in {} has stiff_point = false", root.string()));
-    job = stiffJob(src.cfg);
-    if (!fs::exists(root / kStiffSourceFile))
+    const StiffPlan plan = planStiffPoint(root, src.cfg);
+    if (plan.state == StiffPlan::Pending)
       throw std::runtime_error(fmt::format(
-          "{}: missing: the stiff point starts from the end of the {:g} deg branch (run chute "
-          "branch {} --angle {:g} first; a branch that stopped has no stiff point)",
-          (root / kStiffSourceFile).string(), job.theta, root.string(), job.theta));
+          "{}: missing: the stiff point starts from the lowest of the angles {} that flowed "
+          "steadily (run chute branch {} --angle A for each first)",
+          (root / kStiffSourceFile).string(), angleList(src.cfg), root.string()));
+    if (plan.state == StiffPlan::None)
+      throw std::runtime_error(fmt::format(
+          "{}: no stiff point: no angle of sweep_angles flowed steadily", root.string()));
+    job = plan.job;
   } else {
     char* end = nullptr;
     const double theta = std::strtod(angle.c_str(), &end);
@@ -733,11 +774,10 @@ std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const Run
   const fs::path root = cleanPath(runDir);
   const fs::path source = root / kStiffSourceFile;
   if (!fs::exists(source)) {
-    std::cerr << "note: no stiff point: the flow stopped at or before the last of sweep_angles\n";
+    std::cerr << "note: no stiff point: no angle of sweep_angles flowed steadily\n";
     return std::nullopt;
   }
-  const SweepSource src = loadSettingsFrom(source);
-  const Job job = stiffJob(src.cfg);
+  const Job job = stiffJobFrom(source);
   const JobStatus st = restartIfUnstarted(statusOf(root, job));
   if (st.status == Status::Done)
     return st.row;

@@ -4,9 +4,10 @@
 //   1. source   chute sweep --branches: the first angle (26 deg) exactly as the serial sweep,
 //               its end state saved exactly in RUN/branch_source.chk;
 //   2. branches chute branch RUN --angle A, one process an angle, each from branch_source.chk,
-//               in RUN/angle_<A>_running/, renamed to angle_<A>_<state>/ when done; the last
-//               angle also saves RUN/stiff_source.chk, from which chute branch RUN --stiff runs
-//               the stiff point into angle_<A>_stiff/;
+//               in RUN/angle_<A>_running/, renamed to angle_<A>_<state>/ when done; once the
+//               lowest angle that flowed steadily is known (the last one, if it did), its end
+//               state is copied to RUN/stiff_source.chk, from which chute branch RUN --stiff
+//               runs the stiff point into angle_<A>_stiff/;
 //   3. collect  chute sweep --collect RUN: once every branch is done, the stop search and the
 //               static piles continue serially in RUN from the last angle's end state (or tilt
 //               the highest stopped branch to zero), then sweep.csv, summary.json, figures.
@@ -18,6 +19,7 @@
 #include <string>
 
 #include "app/RunSession.hpp"
+#include "app/StiffSource.hpp"
 #include "app/SweepTable.hpp"
 #include "config/Settings.hpp"
 #include "io/Checkpoint.hpp"
@@ -25,7 +27,6 @@
 namespace chute {
 
 inline constexpr const char* kBranchSourceFile = "branch_source.chk";
-inline constexpr const char* kStiffSourceFile = "stiff_source.chk";
 
 struct BranchSweepOptions {
   int jobs = 1;             // branch processes at a time
@@ -41,7 +42,7 @@ int branchCommand(const std::string& runDir, const std::string& angle, bool stif
 int collectCommand(const std::string& runDir, const RunOptions& options);
 
 // The stiff point of a serial sweep, in this process: run, continued, or already done; nothing
-// when the sweep's last listed angle never flowed (no stiff_source.chk).
+// when no angle of sweep_angles flowed steadily (no stiff_source.chk).
 std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const RunOptions& options);
 
 // A branch's folder while it runs: angle_<theta>_running or angle_<theta>_stiff-running.

@@ -2,6 +2,7 @@
 #include "app/RunSession.hpp"
 
 #include "app/BranchSweep.hpp"
+#include "app/StiffSource.hpp"
 
 #include <cerrno>
 #include <chrono>
@@ -245,14 +246,9 @@ void RunSession::angleDone(const AngleResult& r) {
 }
 
 void RunSession::angleEnded(const Simulation& sim, const AngleResult& r, std::size_t angleIndex) {
-  if (keepPath_.empty() || angleIndex != keepIndex_ ||
-      !(r.state == AngleState::Flowing || r.state == AngleState::Unsteady))
+  if (keepPath_.empty() || angleIndex >= cfg_.protocol.flowAngles.size() || !isStiffSourceRow(r))
     return;
-  Checkpoint c;
-  c.configToml = settings_.toToml();
-  c.protocolState = "state-after-angle";
-  c.state = sim.exportState();
-  chute::writeCheckpoint(keepPath_, c);
+  writeStiffSource(keepPath_, settings_.toToml(), sim.exportState(), angleIndex);
 }
 
 void RunSession::addRow(const SweepRow& row) {
@@ -491,8 +487,7 @@ int sweepCommand(Settings& settings, const RunOptions& opt) {
   Simulation sim = startSimulation(p.cfg.sim, std::move(p.initial));
   RunSession session(settings, p.cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Fresh, 0);
   if (p.cfg.stiffPoint)
-    session.keepStateAfterAngle(p.cfg.protocol.flowAngles.size() - 1,
-                                (fs::path(opt.outDir) / kStiffSourceFile).string());
+    session.keepSteadyStates((fs::path(opt.outDir) / kStiffSourceFile).string());
   session.begin(sim);
   TiltProtocol protocol(p.cfg.protocol, p.cfg.bulk);
   protocol.run(sim, session);
@@ -535,8 +530,7 @@ int resumeCommand(const std::string& runDir, const RunOptions& optIn) {
   }
   RunSession session(settings, cfg, opt, RunSession::Mode::Sweep, RunSession::Start::Resumed, 0);
   if (cfg.stiffPoint)
-    session.keepStateAfterAngle(cfg.protocol.flowAngles.size() - 1,
-                                (dir / kStiffSourceFile).string());
+    session.keepSteadyStates((dir / kStiffSourceFile).string());
   TiltProtocol protocol(cfg.protocol, cfg.bulk);
   protocol.restore(protocolState);
   session.restoreRows(protocol.results());

@@ -58,12 +58,9 @@ public:
   void setCheckpointTag(std::string tag) { tag_ = std::move(tag); }
   // Rows of this session are of this kind ("sweep" or "stiff").
   void setRowKind(std::string kind) { rowKind_ = std::move(kind); }
-  // When the angle with this index ends flowing or unsteady, write its exact state to path (the
-  // source of the stiff point).
-  void keepStateAfterAngle(std::size_t angleIndex, std::string path) {
-    keepIndex_ = angleIndex;
-    keepPath_ = std::move(path);
-  }
+  // When an angle of sweep_angles ends steadily flowing, write its exact state to path: the last
+  // one written, the lowest such angle, is the source of the stiff point.
+  void keepSteadyStates(std::string path) { keepPath_ = std::move(path); }
 
   // Final dump, final.data, in.lammps, summary.json, analysis and plots; prints the summary.
   // Removes the checkpoint, except in a branch (whose driver removes it once its row is safe).
@@ -101,7 +98,6 @@ private:
   double wall_ = 0;
   std::string tag_;
   std::string rowKind_ = "sweep";
-  std::size_t keepIndex_ = static_cast<std::size_t>(-1);
   std::string keepPath_;
   // Sweeps: the analysis of the angle being sampled, and the table so far.
   std::optional<Analysis> angleAnalysis_;

@@ -95,9 +95,10 @@ std::vector<SettingSpec> makeSpecs() {
       {"static_spacing", K::Real, "1", "tau", "sweep: time between static configurations", 0,
        kInf, true},
       {"stiff_point", K::Choice, "true", "",
-       "sweep: the paper's stiff point (Fig. 4 *): from the steady state at the last of "
-       "sweep_angles, k_n -> stiff_kn, k_t -> stiff_kt, dt -> dt sqrt(kn/stiff_kn) so that "
-       "contacts stay resolved, gamma unchanged; wait, average, analyse into angle_<theta>_stiff/",
+       "sweep: the paper's stiff point (Fig. 4 *): from the steady state at the lowest of "
+       "sweep_angles that flowed steadily (the paper's 20 deg), k_n -> stiff_kn, k_t -> "
+       "stiff_kt, dt -> dt sqrt(kn/stiff_kn) so that contacts stay resolved, gamma unchanged; "
+       "wait, average, analyse into angle_<theta>_stiff/",
        0, 0, false, {"true", "false"}},
       {"stiff_kn", K::Real, "2e7", "m g/d", "sweep: normal stiffness of the stiff point", 0, kInf,
        true},
