@@ -253,6 +253,13 @@ TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointOrItsRenameFinishesOn
   fs::copy(whole / "angle_22.00_stiff", renameCut / "angle_22.00_stiff-running",
            fs::copy_options::recursive);
   fs::remove(stiff / "checkpoint.chk"); // as if killed before its first one
+  // The same sweep with its stiff source lost (as in a sweep begun by a chute that kept only
+  // the last angle's state, whose last angle did not flow steadily): it ends without a stiff
+  // point and says which angle's state is missing.
+  const fs::path lostCut = scratch("stifflost");
+  fs::copy(cut, lostCut, fs::copy_options::recursive);
+  fs::remove_all(lostCut / "angle_22.00_stiff-running");
+  fs::remove(lostCut / "stiff_source.chk");
 
   const Result r = runChute("resume --quiet --no-plots " + cut.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -266,18 +273,29 @@ TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointOrItsRenameFinishesOn
   EXPECT_EQ(tableRows(renameCut / "sweep.csv"), tableRows(whole / "sweep.csv"));
   EXPECT_TRUE(fs::exists(renameCut / "angle_22.00_stiff" / "row.json"));
   EXPECT_FALSE(fs::exists(renameCut / "angle_22.00_stiff-running"));
+
+  const Result lost = runChute("resume --quiet --no-plots " + lostCut.string());
+  ASSERT_EQ(lost.exitCode, 0) << lost.err;
+  EXPECT_NE(lost.err.find("stiff_source.chk is missing, though 22 deg flowed steadily"),
+            std::string::npos)
+      << lost.err;
+  EXPECT_FALSE(fs::exists(lostCut / "angle_22.00_stiff"));
+  EXPECT_EQ(slurp(lostCut / "sweep.csv").find(",5000000"), std::string::npos);
 }
 
-// A last listed angle that does not flow steadily (5 degrees: it stops) has no steady flow to
+// A last listed angle that does not flow steadily (1 degree: it stops) has no steady flow to
 // stiffen: the stiff point goes to the lowest listed angle that did, 22 degrees, from the state
 // that ended it. Serially that is the state of a sweep whose list ends at 22 (the same run up to
 // there), and the stiff point is that sweep's, row for row; in a branch sweep it is the 22
-// degree branch's end state. With no steady angle at all there is no stiff point.
+// degree branch's end state, and the stiff point that of a branch sweep whose list ends at 22
+// (its 22 degree branch starts from the same source state). With no steady angle at all there
+// is no stiff point.
 TEST(BranchSweep, TheStiffPointGoesToTheLowestListedAngleThatFlowedSteadily) {
   // (Three blocks in the trend: time enough for the 1 degree flow to stop.)
   const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
                            "--set steady_blocks=3 --set stiff_kn=5e6";
   const fs::path to22 = scratch("lowest22"), to1 = scratch("lowest1"), par = scratch("lowestpar");
+  const fs::path par22 = scratch("lowestpar22");
   ASSERT_EQ(runChute(kTiny + fast + " --out " + to22.string()).exitCode, 0);
   const std::string listed1 =
       kTiny + fast + " --set sweep_angles=24,23,22,1 --set sweep_min_angle=1";
@@ -305,6 +323,9 @@ TEST(BranchSweep, TheStiffPointGoesToTheLowestListedAngleThatFlowedSteadily) {
   ASSERT_TRUE(fs::exists(par / "angle_22.00_stiff" / "row.json"));
   expectSameState(readCheckpoint((par / "stiff_source.chk").string()).state,
                   finalState(par / "angle_22.00_flowing"));
+  ASSERT_EQ(runChute(kTiny + fast + " --branches --jobs 2 --out " + par22.string()).exitCode, 0);
+  EXPECT_EQ(slurp(par / "angle_22.00_stiff" / "row.json"),
+            slurp(par22 / "angle_22.00_stiff" / "row.json"));
   EXPECT_NE(slurp(par / "sweep.csv").find("\n22,flowing,"), std::string::npos);
   EXPECT_NE(slurp(par / "sweep.csv").find(",5000000\n"), std::string::npos);
 
@@ -318,6 +339,27 @@ TEST(BranchSweep, TheStiffPointGoesToTheLowestListedAngleThatFlowedSteadily) {
   EXPECT_FALSE(fs::exists(none / "stiff_source.chk"));
   for (const auto& e : fs::directory_iterator(none))
     EXPECT_EQ(e.path().filename().string().find("_stiff"), std::string::npos) << e.path();
+}
+
+// A stiff_source.chk written before the file recorded its angle (the state of the last listed
+// angle, the only one kept then) still starts the stiff point there; one naming no listed angle
+// is refused with a one-line error naming the file.
+TEST(BranchSweep, AStiffSourceWithoutItsAngleIsTheLastListedAngles) {
+  const fs::path run = scratch("oldsource");
+  const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
+                           "--set stiff_kn=5e6";
+  ASSERT_EQ(runChute(kTiny + fast + " --branches --prepare --out " + run.string()).exitCode, 0);
+  ASSERT_EQ(runChute("branch --quiet --no-plots " + run.string() + " --angle 22").exitCode, 0);
+  Checkpoint src = readCheckpoint((run / "angle_22.00_flowing" / "final.chk").string());
+  src.protocolState = "stiff-source 3"; // sweep_angles 24, 23, 22: no index 3
+  writeCheckpoint((run / "stiff_source.chk").string(), src);
+  expectOneLineError(runChute("branch " + run.string() + " --stiff"), "stiff_source.chk");
+  EXPECT_FALSE(fs::exists(run / "angle_22.00_stiff-running"));
+  src.protocolState = "state-after-angle"; // what chute wrote before
+  writeCheckpoint((run / "stiff_source.chk").string(), src);
+  const Result r = runChute("branch --quiet --no-plots " + run.string() + " --stiff");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(json(run / "angle_22.00_stiff" / "row.json")["kind"], "stiff");
 }
 
 TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {

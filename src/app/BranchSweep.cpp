@@ -773,10 +773,8 @@ bool isBranchFolder(const std::string& dir) {
 std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const RunOptions& opt) {
   const fs::path root = cleanPath(runDir);
   const fs::path source = root / kStiffSourceFile;
-  if (!fs::exists(source)) {
-    std::cerr << "note: no stiff point: no angle of sweep_angles flowed steadily\n";
+  if (!fs::exists(source))
     return std::nullopt;
-  }
   const Job job = stiffJobFrom(source);
   const JobStatus st = restartIfUnstarted(statusOf(root, job));
   if (st.status == Status::Done)

@@ -42,7 +42,7 @@ int branchCommand(const std::string& runDir, const std::string& angle, bool stif
 int collectCommand(const std::string& runDir, const RunOptions& options);
 
 // The stiff point of a serial sweep, in this process: run, continued, or already done; nothing
-// when no angle of sweep_angles flowed steadily (no stiff_source.chk).
+// when there is no stiff_source.chk.
 std::optional<SweepRow> stiffPointInProcess(const std::string& runDir, const RunOptions& options);
 
 // A branch's folder while it runs: angle_<theta>_running or angle_<theta>_stiff-running.

@@ -4,6 +4,7 @@
 #include "app/BranchSweep.hpp"
 #include "app/StiffSource.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -474,9 +475,26 @@ namespace {
 void finishSerialSweep(Simulation& sim, TiltProtocol& protocol, RunSession& session,
                        const RunConfig& cfg, const RunOptions& opt) {
   session.checkpointNow(sim, protocol.state());
-  if (cfg.stiffPoint)
-    if (auto row = stiffPointInProcess(opt.outDir, opt))
+  if (cfg.stiffPoint) {
+    if (auto row = stiffPointInProcess(opt.outDir, opt)) {
       session.addRow(*row);
+    } else {
+      // A sweep begun by a chute that kept only the last listed angle's state, resumed after
+      // its lower steady angles had ended, has lost their states.
+      const AngleResult* lowest = nullptr;
+      const auto& rows = protocol.results();
+      for (std::size_t k = 0; k < std::min(rows.size(), cfg.protocol.flowAngles.size()); ++k)
+        if (isStiffSourceRow(rows[k]))
+          lowest = &rows[k];
+      if (!lowest)
+        std::cerr << "note: no stiff point: no angle of sweep_angles flowed steadily\n";
+      else
+        std::cerr << fmt::format("note: no stiff point: {} is missing, though {:g} deg flowed "
+                                 "steadily (its state was not kept when it ended)\n",
+                                 (fs::path(opt.outDir) / kStiffSourceFile).string(),
+                                 lowest->thetaDeg);
+    }
+  }
   session.finish(sim, &protocol);
 }
 } // namespace

@@ -10,6 +10,8 @@ namespace chute {
 
 namespace {
 constexpr const char* kTag = "stiff-source"; // protocolState: "stiff-source INDEX"
+// Before the index was recorded, the file was kept for the last listed angle only.
+constexpr const char* kLastAngleTag = "state-after-angle";
 } // namespace
 
 bool isStiffSourceRow(const AngleResult& r) {
@@ -28,6 +30,8 @@ void writeStiffSource(const std::string& path, const std::string& configToml,
 std::size_t stiffSourceIndex(const Checkpoint& source, const RunConfig& cfg,
                              const std::string& file) {
   const std::size_t angles = cfg.protocol.flowAngles.size();
+  if (source.protocolState == kLastAngleTag)
+    return angles - 1;
   std::size_t index = 0;
   char tail = 0;
   const std::string format = fmt::format("{} %zu%c", kTag);

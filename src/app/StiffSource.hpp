@@ -22,8 +22,8 @@ bool isStiffSourceRow(const AngleResult& r);
 void writeStiffSource(const std::string& path, const std::string& configToml,
                       const SimulationState& state, std::size_t angleIndex);
 
-// The index in sweep_angles of the angle a stiff source ended; throws, naming file, if the
-// source records none.
+// The index in sweep_angles of the angle a stiff source ended (the last, in a file written
+// before the index was recorded); throws, naming file, if the source records none.
 std::size_t stiffSourceIndex(const Checkpoint& source, const RunConfig& cfg,
                              const std::string& file);
 

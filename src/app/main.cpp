@@ -85,8 +85,9 @@ int main(int argc, char** argv) {
   branch->add_option("--angle", branchAngle, "the branch's tilt, one of sweep_angles after the "
                                              "first (degrees)");
   branch->add_flag("--stiff", branchStiff,
-                   "the stiff point instead: from RUN_DIR/stiff_source.chk (the end of the last "
-                   "angle's branch) with stiff_kn, into angle_<theta>_stiff/");
+                   "the stiff point instead: from the end of the lowest branch that flowed "
+                   "steadily (RUN_DIR/stiff_source.chk) with stiff_kn, into "
+                   "angle_<theta>_stiff/");
   branch->add_flag("--quiet", quiet, "no progress line");
   branch->add_flag("--no-plots", noPlots, "do not draw PNGs");
 

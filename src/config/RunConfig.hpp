@@ -26,7 +26,7 @@ struct RunConfig {
   double analyzeFrom = 10; // tau of the first analysis sample
   double checkpointEvery = 10; // tau between exact checkpoints, 0 = off
   TiltProtocolParams protocol; // the sweep's angles, windows, criteria and thresholds
-  // The sweep's stiff point at the last listed angle (paper, Fig. 4 "*").
+  // The sweep's stiff point at the lowest listed angle that flowed steadily (paper, Fig. 4 "*").
   bool stiffPoint = true;
   double stiffKn = 2e7; // m g/d
   double stiffKt = 0;   // m g/d (2/7 stiffKn unless set)
