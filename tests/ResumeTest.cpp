@@ -12,7 +12,11 @@
 
 #include <signal.h>
 
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
 #include "ScratchFiles.hpp"
+#include "config/Settings.hpp"
 #include "io/Checkpoint.hpp"
 
 namespace fs = std::filesystem;
@@ -117,6 +121,35 @@ TEST(Resume, AKillDuringACheckpointWriteResumesFromTheLastWholeOne) {
     EXPECT_FALSE(fs::exists(tmp)) << "the next write replaces the temporary file";
   }
   EXPECT_TRUE(caught) << "no kill landed inside a checkpoint write in 10 runs";
+}
+
+// A run killed after the checkpoint at its last step and before it ended has nothing left to
+// step when resumed: it ends at the checkpoint's state and reports no stepping rate (null), not
+// a rate of 0 steps per second.
+TEST(Resume, ARunResumedWithNothingLeftToStepReportsNoRate) {
+  const fs::path cut = scratch("atend"), pidFile = scratch("pide");
+  ASSERT_EQ(startInBackground("run " + kArgs, cut, pidFile), 0);
+  const fs::path file = cut / "checkpoint.chk";
+  for (int k = 0; k < 600 && !fs::exists(file); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(fs::exists(file)) << "no first checkpoint within 30 s";
+  ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // The run's length cut to the checkpoint's time, as if that were its last step.
+  chute::Checkpoint c = chute::readCheckpoint(file.string());
+  chute::Settings s;
+  s.loadTomlText(c.configToml, file.string());
+  s.set("time", fmt::format("{:.17g}", static_cast<double>(c.state.step) * s.real("dt")));
+  c.configToml = s.toToml();
+  chute::writeCheckpoint(file.string(), c);
+
+  ASSERT_EQ(run("resume --quiet --no-plots " + cut.string()), 0);
+  const auto summary = nlohmann::json::parse(slurp(cut / "summary.json"));
+  EXPECT_EQ(summary["steps"], c.state.step);
+  EXPECT_EQ(summary["steps_this_process"], 0);
+  EXPECT_TRUE(summary["steps_per_second"].is_null()) << summary["steps_per_second"];
+  EXPECT_TRUE(summary["particle_steps_per_second"].is_null());
+  EXPECT_FALSE(fs::exists(file)) << "a finished run leaves no checkpoint";
 }
 
 TEST(Resume, RefusesAFolderWithoutACheckpointOrWithADamagedOne) {

@@ -115,17 +115,12 @@ JobStatus restartIfUnstarted(const JobStatus& s) {
   return JobStatus{};
 }
 
-// The sweep's settings and the exact state of its source stage.
-struct SweepSource {
-  Settings settings;
-  RunConfig cfg;
-};
+// The sweep's settings, from the checkpoint in file; its exact state goes to keep if asked.
+using SweepSource = SavedSettings;
 
 SweepSource loadSettingsFrom(const fs::path& file, Checkpoint* keep = nullptr) {
   Checkpoint c = readCheckpoint(file.string());
-  SweepSource s;
-  s.settings.loadTomlText(c.configToml, file.string());
-  s.cfg = RunConfig::from(s.settings);
+  SweepSource s = settingsFromToml(c.configToml, file.string());
   if (keep)
     *keep = std::move(c);
   return s;
@@ -163,10 +158,8 @@ std::string angleList(const RunConfig& cfg) {
 
 // The stiff point of the source in file (stiff_source.chk).
 Job stiffJobFrom(const fs::path& file) {
-  const Checkpoint c = readCheckpoint(file.string());
-  Settings settings;
-  settings.loadTomlText(c.configToml, file.string());
-  const RunConfig cfg = RunConfig::from(settings);
+  Checkpoint c;
+  const RunConfig cfg = loadSettingsFrom(file, &c).cfg;
   const std::size_t i = stiffSourceIndex(c, cfg, file.string());
   return {Kind::Stiff, i, cfg.protocol.flowAngles[i]};
 }
@@ -294,9 +287,8 @@ SweepRow runBranchFresh(const fs::path& root, const Job& job, const RunOptions& 
 SweepRow resumeBranch(const fs::path& work, Checkpoint c, const Job& jobIn,
                       const std::string& protocolState, const RunOptions& optIn) {
   const fs::path root = parentOf(work);
-  Settings settings; // the branch's own effective settings (the stiff ones for the stiff point)
-  settings.loadTomlText(c.configToml, (work / kCheckpointFile).string());
-  RunConfig cfg = RunConfig::from(settings);
+  // The branch's own effective settings (the stiff ones for the stiff point).
+  auto [settings, cfg] = settingsFromToml(c.configToml, (work / kCheckpointFile).string());
   Job job = jobIn;
   TiltProtocol protocol(cfg.protocol, cfg.bulk);
   job.theta = protocol.angleAt(job.index);
@@ -524,9 +516,7 @@ int afterSource(const fs::path& root, const RunOptions& opt, bool local = false)
 
 int resumeSource(const fs::path& root, Checkpoint c, const std::string& protocolState,
                  const RunOptions& opt) {
-  Settings settings;
-  settings.loadTomlText(c.configToml, (root / kCheckpointFile).string());
-  RunConfig cfg = RunConfig::from(settings);
+  auto [settings, cfg] = settingsFromToml(c.configToml, (root / kCheckpointFile).string());
   cutOutputsToCheckpoint(root.string(), c);
   {
     Simulation sim(cfg.sim, std::move(c.state));
@@ -575,9 +565,7 @@ int finishTail(const fs::path& root, Simulation& sim, TiltProtocol& protocol, Ru
 
 int resumeTail(const fs::path& root, Checkpoint c, const std::string& protocolState,
                const RunOptions& optIn) {
-  Settings settings;
-  settings.loadTomlText(c.configToml, (root / kCheckpointFile).string());
-  RunConfig cfg = RunConfig::from(settings);
+  auto [settings, cfg] = settingsFromToml(c.configToml, (root / kCheckpointFile).string());
   RunOptions opt = optIn;
   opt.outDir = root.string();
   cutOutputsToCheckpoint(opt.outDir, c);

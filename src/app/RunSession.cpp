@@ -330,14 +330,19 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
 
   const Observables obs = measure(sim, cfg_.bulk);
   const double n = static_cast<double>(sim.particles().size());
-  const double rate = wall_ > 0 ? static_cast<double>(stepsDone_) / wall_ : 0.0;
+  // A process resumed at the very end steps nothing: it has no rate to report, not a rate of 0.
+  const bool stepped = stepsDone_ > 0 && wall_ > 0;
+  const double rate = stepped ? static_cast<double>(stepsDone_) / wall_ : 0.0;
+  const nlohmann::json rateJs = stepped ? nlohmann::json(rate) : nlohmann::json(nullptr);
+  const nlohmann::json particleRateJs =
+      stepped ? nlohmann::json(rate * n) : nlohmann::json(nullptr);
   nlohmann::json js = {
       {"simulated_time_tau", sim.time()},
       {"steps", sim.stepCount()},
       {"steps_this_process", stepsDone_},
       {"step_wall_seconds", wall_},
-      {"steps_per_second", rate},
-      {"particle_steps_per_second", rate * n},
+      {"steps_per_second", rateJs},
+      {"particle_steps_per_second", particleRateJs},
       {"threads", omp_get_max_threads()},
       {"mobile_spheres", sim.particles().mobileCount()},
       {"bed_spheres", sim.particles().size() - sim.particles().mobileCount()},
@@ -366,16 +371,21 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
   }
   if (mode_ == Mode::Branch && !rows_.empty())
     js["angle"] = rowJson(rows_.back());
-  writeFileAtomically((out / "summary.json").string(), [&](std::ostream& o) { o << js.dump(2) << "\n"; });
+  writeFileAtomically((out / "summary.json").string(),
+                      [&](std::ostream& o) { o << js.dump(2) << "\n"; });
 
+  const std::string speed =
+      stepped ? fmt::format("{} in this process, {:.1f} s of stepping, {:.0f} steps/s, {:.3g} "
+                            "particle-steps/s",
+                            stepsDone_, wall_, rate, rate * n)
+              : std::string("none in this process");
   std::cout << fmt::format(
-      "simulated {:.3f} tau in {} steps ({} in this process, {:.1f} s of stepping, {:.0f} steps/s, "
-      "{:.3g} particle-steps/s)\n"
+      "simulated {:.3f} tau in {} steps ({})\n"
       "KE per sphere {:.4g} m g d (translational), {:.4g} (rotational)\n"
       "bulk packing fraction {:.4f}, mean flow velocity {:.4g} sqrt(g d), pile height {:.2f} d\n"
       "{} contacts, {} neighbour rebuilds; outputs in {}\n",
-      sim.time(), sim.stepCount(), stepsDone_, wall_, rate, rate * n, obs.keTrans, obs.keRot,
-      obs.phiBulk, obs.meanVx, obs.surface - obs.bedTop, obs.contacts, sim.rebuildCount(), dir_);
+      sim.time(), sim.stepCount(), speed, obs.keTrans, obs.keRot, obs.phiBulk, obs.meanVx,
+      obs.surface - obs.bedTop, obs.contacts, sim.rebuildCount(), dir_);
   if (protocol)
     std::cout << fmt::format("angle of repose: flowing at {:g} deg, stopped at {:g} deg; table in "
                              "{}/sweep.csv\n",
@@ -530,9 +540,7 @@ int resumeCommand(const std::string& runDir, const RunOptions& optIn) {
   auto [tag, protocolState] = splitCheckpointTag(c.protocolState);
   if (!tag.empty())
     return resumeBranchSweepCheckpoint(runDir, std::move(c), tag, protocolState, opt);
-  Settings settings;
-  settings.loadTomlText(c.configToml, (dir / kCheckpoint).string());
-  RunConfig cfg = RunConfig::from(settings);
+  auto [settings, cfg] = settingsFromToml(c.configToml, (dir / kCheckpoint).string());
   cutOutputsToCheckpoint(runDir, c);
   Simulation sim(cfg.sim, std::move(c.state));
   if (!opt.quiet)

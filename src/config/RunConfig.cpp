@@ -128,6 +128,13 @@ double minBoxSide(double skin) {
 
 double stiffTimeStep(double dt, double kn, double stiffKn) { return dt * std::sqrt(kn / stiffKn); }
 
+SavedSettings settingsFromToml(const std::string& toml, const std::string& file) {
+  SavedSettings s;
+  s.settings.loadTomlText(toml, file);
+  s.cfg = RunConfig::from(s.settings);
+  return s;
+}
+
 Settings stiffSettings(const Settings& sweep) {
   Settings s = sweep;
   const double kn = sweep.real("kn"), stiff = sweep.real("stiff_kn");

@@ -36,6 +36,14 @@ struct RunConfig {
   static RunConfig from(Settings& settings);
 };
 
+// A run's settings read back from their saved text (a checkpoint's configuration), validated
+// and completed as a fresh run's are, with their typed view; file names the source in errors.
+struct SavedSettings {
+  Settings settings;
+  RunConfig cfg;
+};
+SavedSettings settingsFromToml(const std::string& toml, const std::string& file);
+
 // The settings of the stiff point derived from a sweep's (validated) settings: kn = stiff_kn,
 // kt = stiff_kt (2/7 stiff_kn unless set), dt scaled by sqrt(kn / stiff_kn) so that a contact
 // lasts as many steps as before or more (a Hertz contact lasts ~ k_n^(-2/5)), the damping
