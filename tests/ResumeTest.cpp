@@ -1,6 +1,7 @@
 // `chute resume`: a run killed with SIGKILL at an arbitrary moment and resumed from its last
 // checkpoint ends in the same state, bit for bit, with the same time series, as an uninterrupted
-// run; a kill during a checkpoint write leaves the one before it whole to resume from.
+// run; a kill during a checkpoint write leaves the one before it whole to resume from; one resumed
+// with nothing left to step reports no stepping rate.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -143,7 +144,9 @@ TEST(Resume, ARunResumedWithNothingLeftToStepReportsNoRate) {
   c.configToml = s.toToml();
   chute::writeCheckpoint(file.string(), c);
 
-  ASSERT_EQ(run("resume --quiet --no-plots " + cut.string()), 0);
+  const auto r = chute::test::runChute("resume --quiet --no-plots " + cut.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("steps (none since the resume)"), std::string::npos) << r.out;
   const auto summary = nlohmann::json::parse(slurp(cut / "summary.json"));
   EXPECT_EQ(summary["steps"], c.state.step);
   EXPECT_EQ(summary["steps_this_process"], 0);

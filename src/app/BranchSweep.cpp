@@ -115,9 +115,10 @@ JobStatus restartIfUnstarted(const JobStatus& s) {
   return JobStatus{};
 }
 
-// The sweep's settings, from the checkpoint in file; its exact state goes to keep if asked.
+// A branch sweep's settings, as saved in each of its checkpoint files.
 using SweepSource = SavedSettings;
 
+// The settings of the checkpoint in file; its exact state goes to keep if asked.
 SweepSource loadSettingsFrom(const fs::path& file, Checkpoint* keep = nullptr) {
   Checkpoint c = readCheckpoint(file.string());
   SweepSource s = settingsFromToml(c.configToml, file.string());

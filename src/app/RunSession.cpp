@@ -330,7 +330,8 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
 
   const Observables obs = measure(sim, cfg_.bulk);
   const double n = static_cast<double>(sim.particles().size());
-  // A process resumed at the very end steps nothing: it has no rate to report, not a rate of 0.
+  // A session resumed at its very end steps nothing: it has no rate to report, not a rate of 0
+  // (a stiff point it then starts has a session, and a summary, of its own).
   const bool stepped = stepsDone_ > 0 && wall_ > 0;
   const double rate = stepped ? static_cast<double>(stepsDone_) / wall_ : 0.0;
   const nlohmann::json rateJs = stepped ? nlohmann::json(rate) : nlohmann::json(nullptr);
@@ -378,7 +379,7 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
       stepped ? fmt::format("{} in this process, {:.1f} s of stepping, {:.0f} steps/s, {:.3g} "
                             "particle-steps/s",
                             stepsDone_, wall_, rate, rate * n)
-              : std::string("none in this process");
+              : std::string("none since the resume");
   std::cout << fmt::format(
       "simulated {:.3f} tau in {} steps ({})\n"
       "KE per sphere {:.4g} m g d (translational), {:.4g} (rotational)\n"
