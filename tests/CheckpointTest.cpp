@@ -45,7 +45,8 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   Simulation reference(test::densePile().params(), test::densePile().particles());
   reference.run(300);
   Checkpoint c;
-  c.configToml = "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\n";
+  c.configToml =
+      "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\nsteady_max_blocks = 40\n";
   c.protocolState = "stage=2";
   c.thermoBytes = 1234;
   c.analysisState = std::string("accumulated\0sums", 16);
@@ -65,10 +66,10 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   expectIdentical(reference, resumed);
 }
 
-// Checkpoints written before the cell_order and bed_damping_mass settings existed ran with the
-// Morton order and m_eff = m against the bed: loaded, their settings say so, while a newer
-// checkpoint's own choices are kept as they were.
-TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderAndBedDampingItRanWith) {
+// Checkpoints written before the cell_order, bed_damping_mass and steady_max_blocks settings
+// existed ran with the Morton order, m_eff = m against the bed and an unwidened stationarity fit:
+// loaded, their settings say so, while a newer checkpoint's own choices are kept as they were.
+TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderBedDampingAndStationarityFitItRanWith) {
   Checkpoint c;
   c.configToml = "# Effective configuration of this run\nn = 300  # spheres\nskin = 0.1  # d\n";
   c.state = test::densePile().exportState();
@@ -82,13 +83,16 @@ TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderAndBedDampingItRanWith) {
   const RunConfig oldRun = RunConfig::from(old);
   EXPECT_EQ(oldRun.sim.cellOrder, CellOrder::Morton);
   EXPECT_EQ(oldRun.sim.contact.bedInvMass, 0.0);
+  EXPECT_EQ(oldRun.protocol.stationarity.maxBlocks, 0u) << "no widening of the stationarity fit";
 
-  c.configToml = "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\n";
+  c.configToml =
+      "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\nsteady_max_blocks = 40\n";
   writeCheckpoint(file.string(), c);
   EXPECT_EQ(readCheckpoint(file.string()).configToml, c.configToml);
   Settings fresh;
   EXPECT_EQ(fresh.text("cell_order"), "rows") << "row order is the default of a new run";
   EXPECT_EQ(fresh.text("bed_damping_mass"), "half") << "the paper's m/2 is the default";
+  EXPECT_EQ(fresh.integer("steady_max_blocks"), 80) << "a new sweep's fit widens";
   EXPECT_EQ(RunConfig::from(fresh).sim.contact.bedInvMass, 1.0 / kMass);
 }
 

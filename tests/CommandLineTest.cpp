@@ -160,6 +160,8 @@ TEST(CommandLine, BadSettingsGiveOneLineErrorsNamingTheSetting) {
   expectOneLineError(runChute("run --set lx=2 --out " + out.string()), "'lx'");
   expectOneLineError(runChute("run --set ly=abc --out " + out.string()), "'ly'");
   expectOneLineError(runChute("run --set law=linear --out " + out.string()), "'law'");
+  expectOneLineError(runChute("sweep --set steady_max_blocks=-1 --out " + out.string()),
+                     "'steady_max_blocks'");
   expectOneLineError(runChute("run --set theta --out " + out.string()), "KEY=VALUE");
   EXPECT_FALSE(fs::exists(out)) << "nothing is written for a rejected configuration";
 }

@@ -78,6 +78,73 @@ TEST(Stationarity, ASmallTrendInNoiseTooLargeToBoundItIsNotSteady) {
   EXPECT_TRUE(quiet.verdict().steady);
 }
 
+namespace {
+// The bound over the last n blocks of y, from the closed-form least-squares slope and its error,
+// as a drift over 20 blocks relative to the window's mean, at 2 sigma (the defaults).
+double boundOver(const std::vector<double>& y, std::size_t n) {
+  const std::vector<double> w(y.end() - static_cast<std::ptrdiff_t>(n), y.end());
+  const double xm = 0.5 * static_cast<double>(n - 1);
+  double ym = 0, sxx = 0, sxy = 0, ss = 0;
+  for (double v : w)
+    ym += v / static_cast<double>(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    sxx += (static_cast<double>(k) - xm) * (static_cast<double>(k) - xm);
+    sxy += (static_cast<double>(k) - xm) * (w[k] - ym);
+  }
+  const double b = sxy / sxx;
+  for (std::size_t k = 0; k < n; ++k)
+    ss += std::pow(w[k] - ym - b * (static_cast<double>(k) - xm), 2);
+  return (std::fabs(b) + 2.0 * std::sqrt(ss / static_cast<double>(n - 2) / sxx)) * 20.0 / ym;
+}
+} // namespace
+
+TEST(Stationarity, AFlowTooNoisyForTenBlocksIsShownSteadyByAWiderFit) {
+  // A flat series scattering by +-17% (10% standard deviation, as the block means do at 20 deg):
+  // over 10 blocks the scatter alone puts the bound far above 5%; over 80 it is below.
+  Random rng(11);
+  std::vector<double> ke;
+  StationarityParams narrow;
+  narrow.maxBlocks = 0; // the test without widening (a checkpoint's from before it)
+  StationarityTest wide, fixed(narrow);
+  for (int k = 0; k < 80; ++k) {
+    ke.push_back(0.45 * (1.0 + 0.17 * rng.uniform(-1, 1)));
+    wide.add(ke.back(), 0.588);
+    fixed.add(ke.back(), 0.588);
+  }
+  ASSERT_GT(boundOver(ke, 10), 0.2);
+  ASSERT_LT(boundOver(ke, 80), 0.05);
+  EXPECT_FALSE(fixed.verdict().steady);
+  EXPECT_NEAR(fixed.verdict().keBound, boundOver(ke, 10), 1e-12);
+  const StationarityVerdict v = wide.verdict();
+  EXPECT_TRUE(v.steady);
+  EXPECT_GT(v.window, 10u);
+  EXPECT_NEAR(v.keBound, boundOver(ke, v.window), 1e-12);
+  EXPECT_LT(v.keBound, 0.05);
+  // With fewer blocks than the widest fit, it widens over all there are, and no further.
+  StationarityTest partial;
+  for (int k = 0; k < 30; ++k)
+    partial.add(ke[static_cast<std::size_t>(k)], 0.588);
+  EXPECT_LE(partial.verdict().window, 30u);
+}
+
+TEST(Stationarity, ARecentDriftThatAWiderFitWouldAverageAwayIsNotSteady) {
+  // Flat for 70 blocks, then rising 1% a block for the last 10, with 2% noise: over 10 blocks the
+  // drift over the average (20%) is above the 5% allowed even at the low end of its band; over
+  // 40 the fit dilutes it below 5%. The wide fit does not count against the narrow one's certain
+  // drift.
+  Random rng(3);
+  StationarityTest s;
+  std::vector<double> ke;
+  for (int k = 0; k < 80; ++k) {
+    ke.push_back((k < 70 ? 1.0 : 1.0 + 0.01 * (k - 69)) + 0.02 * rng.uniform(-1, 1));
+    s.add(ke.back(), 0.588);
+  }
+  ASSERT_LT(boundOver(ke, 40), 0.05) << "the wide fit alone would pass";
+  const StationarityVerdict v = s.verdict();
+  EXPECT_FALSE(v.steady);
+  EXPECT_GT(v.keTrend, 0.0);
+}
+
 TEST(Stationarity, ASlowRelaxationIsNotSteadyUntilItHasMostlyDecayed) {
   // KE relaxing as 230 + x(t), x = 60 exp(-t / 360 tau), in 10 tau blocks: a transient as slow as
   // the 26 degree one of the first full default run. The trend projects a drift of (200/360) x over the

@@ -241,12 +241,14 @@ SweepRow runBranchFresh(const fs::path& root, const Job& job, const RunOptions& 
   const fs::path sourceFile =
       root / (job.kind == Kind::Stiff ? kStiffSourceFile : kBranchSourceFile);
   Checkpoint src = readCheckpoint(sourceFile.string());
-  Settings settings;
-  settings.loadTomlText(src.configToml, sourceFile.string());
+  SavedSettings saved = settingsFromToml(src.configToml, sourceFile.string());
+  Settings& settings = saved.settings;
+  RunConfig& cfg = saved.cfg;
   const double dtSource = settings.real("dt");
-  if (job.kind == Kind::Stiff)
+  if (job.kind == Kind::Stiff) {
     settings = stiffSettings(settings);
-  RunConfig cfg = RunConfig::from(settings);
+    cfg = RunConfig::from(settings);
+  }
   for (const auto& name : finishedNames(job))
     if (fs::exists(root / name))
       throw std::runtime_error(fmt::format("{}: exists: the {} branch has run already",

@@ -70,6 +70,7 @@ RunConfig RunConfig::from(Settings& s) {
   pr.minAngle = s.real("sweep_min_angle");
   pr.block = s.real("steady_block");
   pr.stationarity.blocks = static_cast<std::size_t>(s.integer("steady_blocks"));
+  pr.stationarity.maxBlocks = static_cast<std::size_t>(s.integer("steady_max_blocks"));
   pr.stationarity.keDrift = s.real("steady_ke_drift");
   pr.stationarity.phiDrift = s.real("steady_phi_drift");
   pr.stationarity.sigmas = s.real("steady_sigmas");

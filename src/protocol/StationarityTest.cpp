@@ -1,6 +1,7 @@
-// Trend fit over the last blocks of the KE and phi series.
+// Trend fit over the last blocks of the KE and phi series, widening where they scatter.
 #include "protocol/StationarityTest.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -46,11 +47,38 @@ void StationarityTest::reset() {
   phi_.clear();
 }
 
+// Near arrest the block means of KE scatter by ~10% of it (measured at 20 degrees), and over 10
+// blocks that scatter alone, were it uncorrelated, would put the bound on the drift near 40%. A
+// wider fit shrinks the slope's error as n^(-3/2). It counts only if no narrower fit shows a
+// drift certainly above the allowance: a recent change that the wide fit would average away.
 StationarityVerdict StationarityTest::verdict() const {
-  StationarityVerdict v;
   if (ke_.size() < p_.blocks || p_.blocks < 2)
-    return v;
-  const auto from = static_cast<std::ptrdiff_t>(ke_.size() - p_.blocks);
+    return {};
+  const std::size_t widest = std::min(std::max(p_.maxBlocks, p_.blocks), ke_.size());
+  const auto shortfall = [&](const StationarityVerdict& v) {
+    return std::max(p_.keDrift > 0 ? v.keBound / p_.keDrift : 0.0,
+                    p_.phiDrift > 0 ? v.phiBound / p_.phiDrift : 0.0);
+  };
+  StationarityVerdict nearest;
+  bool narrowerDrifting = false;
+  for (std::size_t n = p_.blocks;; n = std::min(2 * n, widest)) {
+    bool drifting = false;
+    StationarityVerdict v = over(n, drifting);
+    if (v.steady && !narrowerDrifting)
+      return v;
+    v.steady = false;
+    if (nearest.window == 0 || shortfall(v) < shortfall(nearest))
+      nearest = v;
+    narrowerDrifting = narrowerDrifting || drifting;
+    if (n == widest)
+      return nearest;
+  }
+}
+
+StationarityVerdict StationarityTest::over(std::size_t n, bool& drifting) const {
+  StationarityVerdict v;
+  v.window = n;
+  const auto from = static_cast<std::ptrdiff_t>(ke_.size() - n);
   const std::vector<double> ke(ke_.begin() + from, ke_.end()), phi(phi_.begin() + from, phi_.end());
   double mean = 0;
   for (double k : ke)
@@ -65,6 +93,8 @@ StationarityVerdict StationarityTest::verdict() const {
   v.phiTrend = tp.slope * h;
   v.phiBound = (std::fabs(tp.slope) + p_.sigmas * tp.slopeError) * h;
   v.steady = mean > 0 && v.keBound < p_.keDrift && v.phiBound < p_.phiDrift;
+  drifting = (std::fabs(tk.slope) - p_.sigmas * tk.slopeError) * scale > p_.keDrift ||
+             (std::fabs(tp.slope) - p_.sigmas * tp.slopeError) * h > p_.phiDrift;
   return v;
 }
 

@@ -1,6 +1,7 @@
 // When is a flow steady? A test on the time series of block means of KE and packing fraction:
 // the drift that the fitted linear trend predicts over the coming average, taken at the upper
-// end of its confidence band, must be small against KE (relative) and for phi (absolute).
+// end of its confidence band, must be small against KE (relative) and for phi (absolute). Where
+// the blocks scatter too much to bound it, the fit widens over more of the series.
 #pragma once
 
 #include <cstddef>
@@ -10,11 +11,13 @@
 namespace chute {
 
 struct StationarityParams {
-  std::size_t blocks = 10;   // consecutive block means the trend is fitted over (the last ones)
-  double horizonBlocks = 20; // blocks the drift is projected over (the protocol: its average)
-  double keDrift = 0.05;     // allowed drift of KE over the horizon, relative to the mean KE
-  double phiDrift = 0.003;   // allowed drift of phi over the horizon, absolute
-  double sigmas = 2.0;       // the trend counts at |slope| + sigmas x its standard error
+  std::size_t blocks = 10;    // consecutive block means the trend is fitted over (the last ones)
+  std::size_t maxBlocks = 80; // the widest fit: blocks, twice as many, ... up to this (<= blocks:
+                              // no widening)
+  double horizonBlocks = 20;  // blocks the drift is projected over (the protocol: its average)
+  double keDrift = 0.05;      // allowed drift of KE over the horizon, relative to the mean KE
+  double phiDrift = 0.003;    // allowed drift of phi over the horizon, absolute
+  double sigmas = 2.0;        // the trend counts at |slope| + sigmas x its standard error
 };
 
 struct StationarityVerdict {
@@ -23,6 +26,7 @@ struct StationarityVerdict {
   double phiTrend = 0; // change of phi over the horizon by the fitted slope
   double keBound = 0;  // |keTrend| plus sigmas standard errors: what is held against keDrift
   double phiBound = 0; // the same for phi against phiDrift
+  std::size_t window = 0; // the blocks fitted: the passing fit, else the one nearest to passing
 };
 
 class StationarityTest {
@@ -38,6 +42,10 @@ public:
   void deserialize(const std::string& text);
 
 private:
+  // The test over the last n blocks; drifting says whether the drift is above the allowance even
+  // at the lower end of its confidence band.
+  StationarityVerdict over(std::size_t n, bool& drifting) const;
+
   StationarityParams p_;
   std::vector<double> ke_, phi_;
 };
