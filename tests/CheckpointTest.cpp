@@ -92,7 +92,7 @@ TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderBedDampingAndStationarityFitI
   Settings fresh;
   EXPECT_EQ(fresh.text("cell_order"), "rows") << "row order is the default of a new run";
   EXPECT_EQ(fresh.text("bed_damping_mass"), "half") << "the paper's m/2 is the default";
-  EXPECT_EQ(fresh.integer("steady_max_blocks"), 80) << "a new sweep's fit widens";
+  EXPECT_EQ(fresh.integer("steady_max_blocks"), 0) << "widening is opt-in";
   EXPECT_EQ(RunConfig::from(fresh).sim.contact.bedInvMass, 1.0 / kMass);
 }
 

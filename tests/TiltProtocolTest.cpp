@@ -99,13 +99,13 @@ double boundOver(const std::vector<double>& y, std::size_t n) {
 } // namespace
 
 TEST(Stationarity, AFlowTooNoisyForTenBlocksIsShownSteadyByAWiderFit) {
-  // A flat series scattering by +-17% (10% standard deviation, as the block means do at 20 deg):
-  // over 10 blocks the scatter alone puts the bound far above 5%; over 80 it is below.
+  // A flat series scattering by +-17% (10% standard deviation, uncorrelated): over 10 blocks the
+  // scatter alone puts the bound far above 5%; over 80 it is below.
   Random rng(11);
   std::vector<double> ke;
-  StationarityParams narrow;
-  narrow.maxBlocks = 0; // the test without widening (a checkpoint's from before it)
-  StationarityTest wide, fixed(narrow);
+  StationarityParams widening;
+  widening.maxBlocks = 80;
+  StationarityTest wide(widening), fixed; // the default: no widening
   for (int k = 0; k < 80; ++k) {
     ke.push_back(0.45 * (1.0 + 0.17 * rng.uniform(-1, 1)));
     wide.add(ke.back(), 0.588);
@@ -114,26 +114,24 @@ TEST(Stationarity, AFlowTooNoisyForTenBlocksIsShownSteadyByAWiderFit) {
   ASSERT_GT(boundOver(ke, 10), 0.2);
   ASSERT_LT(boundOver(ke, 80), 0.05);
   EXPECT_FALSE(fixed.verdict().steady);
+  EXPECT_EQ(fixed.verdict().window, 10u);
   EXPECT_NEAR(fixed.verdict().keBound, boundOver(ke, 10), 1e-12);
   const StationarityVerdict v = wide.verdict();
   EXPECT_TRUE(v.steady);
-  EXPECT_GT(v.window, 10u);
-  EXPECT_NEAR(v.keBound, boundOver(ke, v.window), 1e-12);
-  EXPECT_LT(v.keBound, 0.05);
-  // With fewer blocks than the widest fit, it widens over all there are, and no further.
-  StationarityTest partial;
-  for (int k = 0; k < 30; ++k)
-    partial.add(ke[static_cast<std::size_t>(k)], 0.588);
-  EXPECT_LE(partial.verdict().window, 30u);
+  EXPECT_EQ(v.window, 80u) << "10, 20 and 40 blocks are too few";
+  EXPECT_NEAR(v.keBound, boundOver(ke, 80), 1e-12);
+  EXPECT_GT(boundOver(ke, 40), 0.05);
 }
 
 TEST(Stationarity, ARecentDriftThatAWiderFitWouldAverageAwayIsNotSteady) {
   // Flat for 70 blocks, then rising 1% a block for the last 10, with 2% noise: over 10 blocks the
   // drift over the average (20%) is above the 5% allowed even at the low end of its band; over
-  // 40 the fit dilutes it below 5%. The wide fit does not count against the narrow one's certain
-  // drift.
+  // 40 the fit dilutes it below 5%. Widening stops at the narrow fit's certain drift, and reports
+  // that fit.
   Random rng(3);
-  StationarityTest s;
+  StationarityParams widening;
+  widening.maxBlocks = 80;
+  StationarityTest s(widening);
   std::vector<double> ke;
   for (int k = 0; k < 80; ++k) {
     ke.push_back((k < 70 ? 1.0 : 1.0 + 0.01 * (k - 69)) + 0.02 * rng.uniform(-1, 1));
@@ -142,7 +140,9 @@ TEST(Stationarity, ARecentDriftThatAWiderFitWouldAverageAwayIsNotSteady) {
   ASSERT_LT(boundOver(ke, 40), 0.05) << "the wide fit alone would pass";
   const StationarityVerdict v = s.verdict();
   EXPECT_FALSE(v.steady);
-  EXPECT_GT(v.keTrend, 0.0);
+  EXPECT_EQ(v.window, 10u);
+  EXPECT_GT(v.keBound, 0.05);
+  EXPECT_NEAR(v.keBound, boundOver(ke, 10), 1e-12);
 }
 
 TEST(Stationarity, ASlowRelaxationIsNotSteadyUntilItHasMostlyDecayed) {

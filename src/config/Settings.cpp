@@ -71,10 +71,10 @@ std::vector<SettingSpec> makeSpecs() {
        true},
       {"steady_blocks", K::Integer, "10", "", "sweep: last blocks the KE and phi trends are fitted over",
        2, 1000},
-      {"steady_max_blocks", K::Integer, "80", "",
+      {"steady_max_blocks", K::Integer, "0", "",
        "sweep: the widest fit, where the blocks scatter too much to bound the drift over "
-       "steady_blocks: twice as many, four times, ... up to this (at most steady_blocks: no "
-       "widening)",
+       "steady_blocks: twice as many, four times, ... up to this (0, or at most steady_blocks: "
+       "no widening)",
        0, 100000},
       {"steady_ke_drift", K::Real, "0.05", "",
        "sweep: allowed KE drift over average_time by the fitted trend, relative to KE", 0, kInf,

@@ -47,10 +47,10 @@ void StationarityTest::reset() {
   phi_.clear();
 }
 
-// Near arrest the block means of KE scatter by ~10% of it (measured at 20 degrees), and over 10
-// blocks that scatter alone, were it uncorrelated, would put the bound on the drift near 40%. A
-// wider fit shrinks the slope's error as n^(-3/2). It counts only if no narrower fit shows a
-// drift certainly above the allowance: a recent change that the wide fit would average away.
+// A slow flow whose block means scatter by 10% of KE cannot pass over 10 blocks: the scatter
+// alone puts the bound near 44%. A wider fit shrinks the slope's error as n^(-3/2), but only for
+// uncorrelated blocks, and it dilutes a recent change of trend; so widening is opt-in, and stops
+// at the first fit that shows a drift certainly above the allowance.
 StationarityVerdict StationarityTest::verdict() const {
   if (ke_.size() < p_.blocks || p_.blocks < 2)
     return {};
@@ -60,17 +60,15 @@ StationarityVerdict StationarityTest::verdict() const {
                     p_.phiDrift > 0 ? v.phiBound / p_.phiDrift : 0.0);
   };
   StationarityVerdict nearest;
-  bool narrowerDrifting = false;
   for (std::size_t n = p_.blocks;; n = std::min(2 * n, widest)) {
     bool drifting = false;
     StationarityVerdict v = over(n, drifting);
-    if (v.steady && !narrowerDrifting)
+    if (v.steady)
       return v;
     v.steady = false;
     if (nearest.window == 0 || shortfall(v) < shortfall(nearest))
       nearest = v;
-    narrowerDrifting = narrowerDrifting || drifting;
-    if (n == widest)
+    if (drifting || n == widest)
       return nearest;
   }
 }

@@ -1,7 +1,7 @@
 // When is a flow steady? A test on the time series of block means of KE and packing fraction:
 // the drift that the fitted linear trend predicts over the coming average, taken at the upper
 // end of its confidence band, must be small against KE (relative) and for phi (absolute). Where
-// the blocks scatter too much to bound it, the fit widens over more of the series.
+// the blocks scatter too much to bound it, the fit may widen over more of the series (opt-in).
 #pragma once
 
 #include <cstddef>
@@ -12,7 +12,7 @@ namespace chute {
 
 struct StationarityParams {
   std::size_t blocks = 10;    // consecutive block means the trend is fitted over (the last ones)
-  std::size_t maxBlocks = 80; // the widest fit: blocks, twice as many, ... up to this (<= blocks:
+  std::size_t maxBlocks = 0;  // the widest fit: blocks, twice as many, ... up to this (<= blocks:
                               // no widening)
   double horizonBlocks = 20;  // blocks the drift is projected over (the protocol: its average)
   double keDrift = 0.05;      // allowed drift of KE over the horizon, relative to the mean KE
