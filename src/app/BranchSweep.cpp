@@ -115,19 +115,16 @@ JobStatus restartIfUnstarted(const JobStatus& s) {
   return JobStatus{};
 }
 
-// A branch sweep's settings, as saved in each of its checkpoint files.
-using SweepSource = SavedSettings;
-
 // The settings of the checkpoint in file; its exact state goes to keep if asked.
-SweepSource loadSettingsFrom(const fs::path& file, Checkpoint* keep = nullptr) {
+SavedSettings loadSettingsFrom(const fs::path& file, Checkpoint* keep = nullptr) {
   Checkpoint c = readCheckpoint(file.string());
-  SweepSource s = settingsFromToml(c.configToml, file.string());
+  SavedSettings s = settingsFromToml(c.configToml, file.string());
   if (keep)
     *keep = std::move(c);
   return s;
 }
 
-SweepSource loadSource(const fs::path& root, Checkpoint* keep = nullptr) {
+SavedSettings loadSource(const fs::path& root, Checkpoint* keep = nullptr) {
   const fs::path f = root / kBranchSourceFile;
   if (!fs::exists(f))
     throw std::runtime_error(fmt::format(
@@ -384,7 +381,7 @@ pid_t launch(const std::vector<std::string>& args, const fs::path& log, int thre
   return pid;
 }
 
-void runBranchesLocally(const fs::path& root, const SweepSource& src, int jobs,
+void runBranchesLocally(const fs::path& root, const SavedSettings& src, int jobs,
                         const RunOptions& opt) {
   const int threads = std::max(1, omp_get_max_threads() / jobs);
   const Job last = lastJob(src.cfg);
@@ -499,7 +496,7 @@ int afterSource(const fs::path& root, const RunOptions& opt, bool local = false)
       throw std::runtime_error(fmt::format("{}: malformed", (root / kBranchesFile).string()));
     }
   }
-  const SweepSource src = loadSource(root);
+  const SavedSettings src = loadSource(root);
   if (prepareOnly && !local) {
     std::cout << fmt::format(
         "source state in {}; run each branch with\n  chute branch {} --angle A    (A = {})\n{}"
@@ -601,7 +598,7 @@ int collectInto(const fs::path& root, const RunOptions& optIn) {
   if (fs::exists(root / "summary.json"))
     throw std::runtime_error(fmt::format(
         "{}: the sweep is collected already (summary.json); nothing to do", root.string()));
-  const SweepSource src = loadSource(root);
+  const SavedSettings src = loadSource(root);
 
   // Which branches are done?
   std::vector<std::string> missing;
@@ -711,7 +708,7 @@ int branchCommand(const std::string& runDir, const std::string& angle, bool stif
   if (stiff == !angle.empty())
     throw std::invalid_argument("chute branch: give either --angle THETA or --stiff");
   const fs::path root = cleanPath(runDir);
-  const SweepSource src = loadSource(root);
+  const SavedSettings src = loadSource(root);
   Job job;
   if (stiff) {
     if (!src.cfg.stiffPoint)

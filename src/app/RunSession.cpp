@@ -334,16 +334,14 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
   // (a stiff point it then starts has a session, and a summary, of its own).
   const bool stepped = stepsDone_ > 0 && wall_ > 0;
   const double rate = stepped ? static_cast<double>(stepsDone_) / wall_ : 0.0;
-  const nlohmann::json rateJs = stepped ? nlohmann::json(rate) : nlohmann::json(nullptr);
-  const nlohmann::json particleRateJs =
-      stepped ? nlohmann::json(rate * n) : nlohmann::json(nullptr);
+  const auto orNull = [&](double x) { return stepped ? nlohmann::json(x) : nlohmann::json(); };
   nlohmann::json js = {
       {"simulated_time_tau", sim.time()},
       {"steps", sim.stepCount()},
       {"steps_this_process", stepsDone_},
       {"step_wall_seconds", wall_},
-      {"steps_per_second", rateJs},
-      {"particle_steps_per_second", particleRateJs},
+      {"steps_per_second", orNull(rate)},
+      {"particle_steps_per_second", orNull(rate * n)},
       {"threads", omp_get_max_threads()},
       {"mobile_spheres", sim.particles().mobileCount()},
       {"bed_spheres", sim.particles().size() - sim.particles().mobileCount()},

@@ -65,7 +65,6 @@ StationarityVerdict StationarityTest::verdict() const {
     StationarityVerdict v = over(n, drifting);
     if (v.steady)
       return v;
-    v.steady = false;
     if (nearest.window == 0 || shortfall(v) < shortfall(nearest))
       nearest = v;
     if (drifting || n == widest)
