@@ -139,6 +139,10 @@ TEST(BranchSweep, ABranchIsTheSameAngleAdvancedDirectlyFromTheSourceState) {
   EXPECT_EQ(row["t_wait_tau"].get<double>(), waited);
   EXPECT_EQ(row["configurations"].get<int>(), n);
   EXPECT_DOUBLE_EQ(row["ke"].get<double>(), mean);
+  // The drift across the window by the line through its configurations (fitTrend is checked
+  // against the closed form in TiltProtocolTest).
+  const double drift = fitTrend(kes).slope * static_cast<double>(n) / mean;
+  EXPECT_NEAR(row["ke_drift"].get<double>(), drift, 1e-12 * std::fabs(drift) + 1e-15);
 }
 
 TEST(BranchSweep, TheFirstBranchIsTheSerialSweepsNextAngleBitForBit) {
@@ -216,7 +220,7 @@ TEST(BranchSweep, TheStiffPointRunsWithTheScaledStepAndStiffness) {
   const std::string rows = tableRows(run / "sweep.csv");
   const std::string last = rows.substr(rows.rfind('\n', rows.size() - 2) + 1);
   EXPECT_EQ(last.rfind("22,", 0), 0u) << last;
-  EXPECT_NE(last.find(",5000000\n"), std::string::npos) << last;
+  EXPECT_NE(last.find(",5000000,"), std::string::npos) << last;
   EXPECT_NE(rows.find("\n8,"), std::string::npos) << "the main sweep goes on below the list";
   EXPECT_EQ(json(run / "summary.json")["angles"].back()["kind"], "stiff");
   EXPECT_FALSE(fs::exists(run / "checkpoint.chk"));
@@ -313,7 +317,7 @@ TEST(BranchSweep, TheStiffPointGoesToTheLowestListedAngleThatFlowedSteadily) {
             slurp(to22 / "angle_22.00_stiff" / "row.json"));
   const std::string last = rows.substr(rows.rfind('\n', rows.size() - 2) + 1);
   EXPECT_EQ(last.rfind("22,", 0), 0u) << last;
-  EXPECT_NE(last.find(",5000000\n"), std::string::npos) << last;
+  EXPECT_NE(last.find(",5000000,"), std::string::npos) << last;
 
   const Result branches = runChute(listed1 + " --branches --jobs 2 --out " + par.string());
   ASSERT_EQ(branches.exitCode, 0) << branches.err;
@@ -327,7 +331,7 @@ TEST(BranchSweep, TheStiffPointGoesToTheLowestListedAngleThatFlowedSteadily) {
   EXPECT_EQ(slurp(par / "angle_22.00_stiff" / "row.json"),
             slurp(par22 / "angle_22.00_stiff" / "row.json"));
   EXPECT_NE(slurp(par / "sweep.csv").find("\n22,flowing,"), std::string::npos);
-  EXPECT_NE(slurp(par / "sweep.csv").find(",5000000\n"), std::string::npos);
+  EXPECT_NE(slurp(par / "sweep.csv").find(",5000000,"), std::string::npos);
 
   const fs::path none = scratch("lowestnone");
   const Result unsteady = runChute(kTiny + " --set steady_ke_drift=1e-9 --out " + none.string());
@@ -380,7 +384,7 @@ TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
   expectOneLineError(runChute("sweep --collect " + run.string()), "23 deg (not started)");
   fs::remove(run / "angle_23.00_flowing");
   ASSERT_EQ(runChute("resume --quiet --no-plots " + run.string()).exitCode, 0);
-  EXPECT_NE(slurp(run / "sweep.csv").find(",20000000\n"), std::string::npos);
+  EXPECT_NE(slurp(run / "sweep.csv").find(",20000000,"), std::string::npos);
 }
 
 TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {

@@ -246,6 +246,8 @@ TEST(TiltProtocol, RunsEveryStageAndBracketsTheAngleOfRepose) {
   EXPECT_EQ(host.rows[2].thetaDeg, 0.0);
   EXPECT_EQ(host.rows[2].state, AngleState::Static);
   EXPECT_LT(host.rows[2].ke, 1e-6);
+  for (std::size_t k = 1; k < 3; ++k) // no average, so no drift across one
+    EXPECT_TRUE(std::isnan(host.rows[k].keDrift) && std::isnan(host.rows[k].phiDrift));
   EXPECT_EQ(protocol.lastFlowing(), 24.0);
   EXPECT_EQ(protocol.firstStopped(), 8.0);
   EXPECT_GT(host.samples, 2);
@@ -414,4 +416,80 @@ TEST(TiltProtocol, ABranchFromTheSourceStateRepeatsTheSerialSweepsNextAngle) {
     ASSERT_EQ(branch.particles().x[k], serial.particles().x[k]);
     ASSERT_EQ(branch.particles().wy[k], serial.particles().wy[k]);
   }
+}
+
+namespace {
+// Also keeps what each configuration of an average measured.
+class SampleKeepingHost : public RecordingHost {
+public:
+  std::vector<double> ke, phi;
+  void sample(const Simulation& sim, double thetaDeg, AngleState state) override {
+    RecordingHost::sample(sim, thetaDeg, state);
+    const Observables o = measure(sim, BulkRegion{1.0, 1.0});
+    ke.push_back(o.keTrans);
+    phi.push_back(o.phiBulk);
+  }
+};
+
+// The slope per sample of the least-squares line through (k, y_k), from the uncentred normal
+// equations (the protocol fits with centred sums).
+double normalEquationSlope(const std::vector<double>& y) {
+  const double n = static_cast<double>(y.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const double x = static_cast<double>(k);
+    sx += x;
+    sy += y[k];
+    sxx += x * x;
+    sxy += x * y[k];
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+} // namespace
+
+// A pile still falling onto the bed is far from steady, so with a test that lets anything
+// through its average has a large drift: the row reports it, as the change across the window by
+// the line through the configurations, and keeps it across a checkpoint.
+TEST(TiltProtocol, AnAverageReportsTheDriftOfTheLineThroughItsConfigurations) {
+  TiltProtocolParams p = mechanicsParams();
+  p.minAngle = 10; // 24 deg only
+  p.average = 1.0;
+  Simulation sim = fallingPile();
+  SampleKeepingHost host;
+  TiltProtocol protocol(p, BulkRegion{1.0, 1.0});
+  protocol.run(sim, host);
+  ASSERT_EQ(host.rows.size(), 1u);
+  const AngleResult& row = host.rows[0];
+  ASSERT_EQ(row.state, AngleState::Flowing);
+  ASSERT_EQ(host.ke.size(), 5u);
+  double mean = 0;
+  for (double k : host.ke)
+    mean += k / 5.0;
+  const double keDrift = normalEquationSlope(host.ke) * 5.0 / mean;
+  const double phiDrift = normalEquationSlope(host.phi) * 5.0;
+  std::printf("[ drift ] KE %+.3g (relative), phi %+.3g across the average\n", keDrift, phiDrift);
+  ASSERT_GT(std::fabs(keDrift), 0.01) << "a falling pile: the test needs a real drift";
+  EXPECT_NEAR(row.keDrift, keDrift, 1e-9 * std::fabs(keDrift));
+  EXPECT_NEAR(row.phiDrift, phiDrift, 1e-9 * std::fabs(phiDrift) + 1e-15);
+
+  // Kept exactly by the protocol's state; a state from before the drifts reads them as NaN.
+  TiltProtocol copy(p, BulkRegion{1.0, 1.0});
+  copy.restore(protocol.state());
+  ASSERT_EQ(copy.results().size(), 1u);
+  EXPECT_EQ(copy.results()[0].keDrift, row.keDrift);
+  EXPECT_EQ(copy.results()[0].phiDrift, row.phiDrift);
+  std::string old = protocol.state();
+  const auto at = old.find("\nrows 1\n");
+  ASSERT_NE(at, std::string::npos);
+  old.replace(at, 8, "\nresults 1\n");
+  const auto end = old.find('\n', at + 11);
+  const auto cut = old.rfind(' ', old.rfind(' ', end - 1) - 1); // the row's last two fields
+  old.erase(cut, end - cut);
+  TiltProtocol older(p, BulkRegion{1.0, 1.0});
+  older.restore(old);
+  ASSERT_EQ(older.results().size(), 1u);
+  EXPECT_EQ(older.results()[0].ke, row.ke);
+  EXPECT_EQ(older.results()[0].configurations, row.configurations);
+  EXPECT_TRUE(std::isnan(older.results()[0].keDrift));
+  EXPECT_TRUE(std::isnan(older.results()[0].phiDrift));
 }

@@ -229,10 +229,14 @@ void RunSession::angleDone(const AngleResult& r) {
     writeSweepTable(dir_, rows_);
   }
   if (!opt_.quiet)
-    std::cerr << fmt::format("\nangle {:g} deg: {} after {:g} tau, KE {:.4g} +- {:.2g}, phi {:.4f} "
-                             "+- {:.4f}\n",
-                             r.thetaDeg, toString(r.state), r.tSteady, r.ke, r.keErr, r.phi,
-                             r.phiErr);
+    std::cerr << fmt::format(
+        "\nangle {:g} deg: {} after {:g} tau, KE {:.4g} +- {:.2g}, phi {:.4f} "
+        "+- {:.4f}{}\n",
+        r.thetaDeg, toString(r.state), r.tSteady, r.ke, r.keErr, r.phi, r.phiErr,
+        std::isfinite(r.keDrift) ? fmt::format("; across the average KE changed by {:+.1f}% "
+                                               "and phi by {:+.4f}",
+                                               100 * r.keDrift, r.phiDrift)
+                                 : std::string());
   // Said even when quiet: the table's row is then the last block, not a steady average.
   if (r.state == AngleState::Unsteady)
     std::cerr << fmt::format("chute: warning: the flow at {:g} deg never became steady within "

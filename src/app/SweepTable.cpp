@@ -71,6 +71,8 @@ void writeRowFile(const std::string& folder, const SweepRow& row) {
       {"ke_err", r.keErr},
       {"phi", r.phi},
       {"phi_err", r.phiErr},
+      {"ke_drift", number(r.keDrift)},
+      {"phi_drift", number(r.phiDrift)},
       {"configurations", r.configurations},
       {"kn", row.kn},
       {"z_c", estimate(row.zc)},
@@ -97,6 +99,9 @@ SweepRow readRowFile(const std::string& path) {
     row.r.keErr = numberFrom(js.at("ke_err"));
     row.r.phi = numberFrom(js.at("phi"));
     row.r.phiErr = numberFrom(js.at("phi_err"));
+    // Absent from the row files of runs from before the window drifts were reported.
+    row.r.keDrift = numberFrom(js.value("ke_drift", nlohmann::json()));
+    row.r.phiDrift = numberFrom(js.value("phi_drift", nlohmann::json()));
     row.r.configurations = js.at("configurations").get<int>();
     row.kn = js.at("kn").get<double>();
     row.zc = estimateFrom(js.at("z_c"));
@@ -135,16 +140,19 @@ void writeSweepTable(const std::string& runDir, const std::vector<SweepRow>& row
     o << "# one row per tilt angle: state, time waited or relaxed (tau), block-averaged KE per "
          "sphere (m g d) and bulk phi, and the bulk contact statistics (z_c with bed contacts and "
          "rattlers, n_c at zeta >= 1 - 1e-6, s_c = (3 - n_c) z_c / 2); kn (m g/d) marks the "
-         "stiff point (paper Fig. 4 *), the last row when there is one\n";
+         "stiff point (paper Fig. 4 *), the last row when there is one; ke_drift (relative) and "
+         "phi_drift are the changes across the averaging window by the line fitted through its "
+         "configurations\n";
     o << "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
-         "s_c_err,kn\n";
+         "s_c_err,kn,ke_drift,phi_drift\n";
     for (const SweepRow& row : rows) {
       const AngleResult& r = row.r;
-      o << fmt::format("{},{},{:.6g},{:.8g},{:.3g},{:.6f},{:.2g},{},{:.5f},{:.2g},{:.5f},{:.2g},{:.5f},"
-                       "{:.2g},{}\n",
-                       r.thetaDeg, toString(r.state), r.tSteady, r.ke, r.keErr, r.phi, r.phiErr,
-                       r.configurations, row.zc.value, row.zc.error, row.nc.value, row.nc.error,
-                       row.sc.value, row.sc.error, row.kn);
+      o << fmt::format(
+          "{},{},{:.6g},{:.8g},{:.3g},{:.6f},{:.2g},{},{:.5f},{:.2g},{:.5f},{:.2g},{:.5f},"
+          "{:.2g},{},{:.3g},{:.2g}\n",
+          r.thetaDeg, toString(r.state), r.tSteady, r.ke, r.keErr, r.phi, r.phiErr,
+          r.configurations, row.zc.value, row.zc.error, row.nc.value, row.nc.error, row.sc.value,
+          row.sc.error, row.kn, r.keDrift, r.phiDrift);
     }
   });
 }

@@ -204,10 +204,20 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
         continue;
       }
       const MeanError k = blockAverage(averageKe_), f = blockAverage(averagePhi_);
+      AngleResult row{.thetaDeg = theta_,
+                      .state = AngleState::Flowing,
+                      .tSteady = waited_,
+                      .ke = k.mean,
+                      .keErr = k.error,
+                      .phi = f.mean,
+                      .phiErr = f.error,
+                      .configurations = static_cast<int>(n)};
+      const double across = static_cast<double>(n); // samples: slope per sample to the window
+      row.keDrift = k.mean > 0 ? fitTrend(averageKe_).slope * across / k.mean : 0.0;
+      row.phiDrift = fitTrend(averagePhi_).slope * across;
       averageKe_.clear();
       averagePhi_.clear();
-      results_.push_back({theta_, AngleState::Flowing, waited_, k.mean, k.error, f.mean, f.error,
-                          static_cast<int>(n)});
+      results_.push_back(row);
       rowDone(sim, host);
       host.maybeCheckpoint(sim, serialize());
     } else { // Relax (stopped at theta_) or TiltToZero (the stopped pile at theta = 0)
@@ -246,12 +256,12 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
 std::string TiltProtocol::serialize() const {
   std::ostringstream out;
   out << "stage " << static_cast<int>(stage_) << "\nangle " << angleIndex_ << " " << hex(theta_)
-      << " " << hex(waited_) << "\nseries " << series_.serialize() << "\nresults "
+      << " " << hex(waited_) << "\nseries " << series_.serialize() << "\nrows "
       << results_.size() << "\n";
   for (const auto& r : results_)
     out << hex(r.thetaDeg) << " " << static_cast<int>(r.state) << " " << hex(r.tSteady) << " "
         << hex(r.ke) << " " << hex(r.keErr) << " " << hex(r.phi) << " " << hex(r.phiErr) << " "
-        << r.configurations << "\n";
+        << r.configurations << " " << hex(r.keDrift) << " " << hex(r.phiDrift) << "\n";
   out << "average " << averageKe_.size();
   for (std::size_t k = 0; k < averageKe_.size(); ++k)
     out << " " << hex(averageKe_[k]) << " " << hex(averagePhi_[k]);
@@ -277,15 +287,23 @@ void TiltProtocol::deserialize(const std::string& text) {
   std::string line;
   std::getline(in, line);
   series_.deserialize(line);
-  if (!(in >> word >> n) || word != "results")
+  // "results": the rows of states written before the window drifts, which stay NaN.
+  if (!(in >> word >> n) || (word != "rows" && word != "results"))
     fail();
+  const bool drifts = word == "rows";
   results_.clear();
   for (std::size_t k = 0; k < n; ++k) {
     AngleResult r;
-    std::string t, ts, ke, kee, phi, phie;
+    std::string t, ts, ke, kee, phi, phie, ked, phid;
     int st = 0;
     if (!(in >> t >> st >> ts >> ke >> kee >> phi >> phie >> r.configurations))
       fail();
+    if (drifts) {
+      if (!(in >> ked >> phid))
+        fail();
+      r.keDrift = unhex(ked);
+      r.phiDrift = unhex(phid);
+    }
     r.thetaDeg = unhex(t);
     r.state = static_cast<AngleState>(st);
     r.tSteady = unhex(ts);

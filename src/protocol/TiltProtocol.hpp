@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,11 @@ struct AngleResult {
   // False when max_relax ended a stopped or static pile's relaxation with KE still at or above
   // rest_ke. Only the live report of the row reads it, so it is not serialised.
   bool relaxed = true;
+  // The change across the averaging window by the least-squares line through its samples: of KE
+  // relative to the mean, of phi absolute. The block error treats the window as stationary; what
+  // the test let through of a slow trend is reported beside it. NaN without an average.
+  double keDrift = std::numeric_limits<double>::quiet_NaN();
+  double phiDrift = std::numeric_limits<double>::quiet_NaN();
 };
 
 // What the protocol needs from the program that runs it: stepping with output and progress,
