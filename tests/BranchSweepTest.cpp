@@ -168,12 +168,38 @@ TEST(BranchSweep, ParallelBranchProcessesGiveTheTableOfBranchesRunOneByOne) {
   ASSERT_EQ(runChute(kTiny + kNoStiff + " --branches --prepare --out " + seq.string()).exitCode, 0);
   for (const char* a : {"23", "22"})
     ASSERT_EQ(runChute("branch --quiet --no-plots " + seq.string() + " --angle " + a).exitCode, 0);
+  // The 23 degree branch as a chute from before the drifts would have left it: no such keys.
+  const fs::path old = seq / "angle_23.00_flowing" / "row.json";
+  auto oldRow = json(old);
+  ASSERT_TRUE(oldRow.at("ke_drift").is_number() && oldRow.at("phi_drift").is_number());
+  oldRow.erase("ke_drift");
+  oldRow.erase("phi_drift");
+  std::ofstream(old) << oldRow.dump(2);
   const Result collect = runChute("sweep --collect " + seq.string() + " --quiet --no-plots");
   ASSERT_EQ(collect.exitCode, 0) << collect.err;
 
   const std::string rows = tableRows(par / "sweep.csv");
   std::printf("[ branches ]\n%s", rows.c_str());
-  EXPECT_EQ(rows, tableRows(seq / "sweep.csv"));
+  // The same table but for that row's drifts, which are nan; rows without an average have none.
+  const auto withoutDrifts = [](const std::string& table) {
+    std::string out, line;
+    std::istringstream in(table);
+    while (std::getline(in, line))
+      out += line.substr(0, line.rfind(',', line.rfind(',') - 1)) + "\n";
+    return out;
+  };
+  const std::string seqRows = tableRows(seq / "sweep.csv");
+  EXPECT_EQ(withoutDrifts(rows), withoutDrifts(seqRows));
+  ASSERT_NE(seqRows.find("\n23,flowing,"), std::string::npos);
+  const std::string from23 = seqRows.substr(seqRows.find("\n23,flowing,") + 1);
+  EXPECT_TRUE(from23.substr(0, from23.find('\n')).ends_with(",nan,nan")) << seqRows;
+  for (const char* stop : {"\n8,stopped,", "\n0,static,"}) {
+    const std::string from = rows.substr(rows.find(stop) + 1);
+    const std::string line = from.substr(0, from.find('\n'));
+    EXPECT_TRUE(line.ends_with(",nan,nan")) << line;
+  }
+  const std::string from22 = rows.substr(rows.find("\n22,flowing,") + 1);
+  EXPECT_FALSE(from22.substr(0, from22.find('\n')).ends_with(",nan,nan")) << "averaged: drifts";
   EXPECT_NE(rows.find("\n24,"), std::string::npos);
   EXPECT_NE(rows.find("\n23,flowing,"), std::string::npos);
   EXPECT_NE(rows.find("\n22,flowing,"), std::string::npos);

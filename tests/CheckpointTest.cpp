@@ -98,18 +98,23 @@ TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderBedDampingAndStationarityFitI
 
 // Checkpoints written before the analysis state existed (format version 1: the same payload
 // without its last record) still load, with no analysis state. The version-1 file is made here
-// from a version-2 one by hand: drop the empty last record, set the version byte, recompute
+// from a current one by hand: drop the empty last record, set the version byte, recompute
 // the FNV-1a checksum.
 TEST(Checkpoint, AVersionOneFileStillLoads) {
   Checkpoint c;
   c.configToml = "n = 300\n";
   c.protocolState = "stage 1";
   c.state = test::densePile().exportState();
-  const fs::path v2 = scratch("v2.chk");
-  writeCheckpoint(v2.string(), c);
-  std::ifstream in(v2, std::ios::binary);
+  const fs::path current = scratch("current.chk");
+  writeCheckpoint(current.string(), c);
+  std::ifstream in(current, std::ios::binary);
   std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  ASSERT_EQ(file.substr(0, 8), "CHUTECK2");
+  ASSERT_EQ(file.substr(0, 8), "CHUTECK3");
+  // Version 2 differs only in the protocol state's text, which the protocol reads either way.
+  std::string v2 = file;
+  v2[7] = '2';
+  std::ofstream(scratch("v2.chk"), std::ios::binary) << v2;
+  EXPECT_EQ(readCheckpoint(scratch("v2.chk").string()).protocolState, "stage 1");
   std::uint64_t n = 0;
   std::memcpy(&n, file.data() + 8, 8);
   ASSERT_EQ(file.size(), 24 + n);

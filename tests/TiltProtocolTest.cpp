@@ -246,7 +246,7 @@ TEST(TiltProtocol, RunsEveryStageAndBracketsTheAngleOfRepose) {
   EXPECT_EQ(host.rows[2].thetaDeg, 0.0);
   EXPECT_EQ(host.rows[2].state, AngleState::Static);
   EXPECT_LT(host.rows[2].ke, 1e-6);
-  for (std::size_t k = 1; k < 3; ++k) // no average, so no drift across one
+  for (std::size_t k = host.rows[0].state == AngleState::Unsteady ? 0 : 1; k < 3; ++k) // no average
     EXPECT_TRUE(std::isnan(host.rows[k].keDrift) && std::isnan(host.rows[k].phiDrift));
   EXPECT_EQ(protocol.lastFlowing(), 24.0);
   EXPECT_EQ(protocol.firstStopped(), 8.0);
@@ -469,6 +469,7 @@ TEST(TiltProtocol, AnAverageReportsTheDriftOfTheLineThroughItsConfigurations) {
   const double phiDrift = normalEquationSlope(host.phi) * 5.0;
   std::printf("[ drift ] KE %+.3g (relative), phi %+.3g across the average\n", keDrift, phiDrift);
   ASSERT_GT(std::fabs(keDrift), 0.01) << "a falling pile: the test needs a real drift";
+  ASSERT_GT(std::fabs(phiDrift), 1e-3) << "and it compacts";
   EXPECT_NEAR(row.keDrift, keDrift, 1e-9 * std::fabs(keDrift));
   EXPECT_NEAR(row.phiDrift, phiDrift, 1e-9 * std::fabs(phiDrift) + 1e-15);
 

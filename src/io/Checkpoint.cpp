@@ -1,6 +1,8 @@
-// Binary checkpoint format, version 2 (little-endian, as written by x86-64):
-//   "CHUTECK2" | u64 payload bytes | payload | u64 FNV-1a hash of the payload
-// Version 2 adds the analysis state at the end of the payload; version 1 files still load.
+// Binary checkpoint format, version 3 (little-endian, as written by x86-64):
+//   "CHUTECK3" | u64 payload bytes | payload | u64 FNV-1a hash of the payload
+// Version 2 added the analysis state at the end of the payload; version 3 the drifts across the
+// averages in the protocol state's rows (so that an older chute refuses the file by its version,
+// not as corrupt). Version 1 and 2 files still load.
 #include "io/Checkpoint.hpp"
 
 #include <cstring>
@@ -17,7 +19,7 @@
 namespace chute {
 
 namespace {
-constexpr char kMagic[8] = {'C', 'H', 'U', 'T', 'E', 'C', 'K', '2'};
+constexpr char kMagic[8] = {'C', 'H', 'U', 'T', 'E', 'C', 'K', '3'};
 
 std::uint64_t fnv1a(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -77,9 +79,9 @@ Checkpoint readCheckpoint(const std::string& path) {
   if (file.size() < sizeof kMagic + 16 || std::memcmp(file.data(), kMagic, 7) != 0)
     throw std::runtime_error(fmt::format("{}: not a chute checkpoint", path));
   const char version = file[7];
-  if (version != '1' && version != '2')
+  if (version < '1' || version > '3')
     throw std::runtime_error(
-        fmt::format("{}: checkpoint format version byte 0x{:02x}, this chute reads versions 1 and 2",
+        fmt::format("{}: checkpoint format version byte 0x{:02x}, this chute reads versions 1 to 3",
                     path, static_cast<unsigned char>(version)));
   std::uint64_t n = 0, hash = 0;
   std::memcpy(&n, file.data() + 8, sizeof n);

@@ -1,41 +1,28 @@
 // The tilt-down state machine; every decision is a test on measured KE and phi.
 #include "protocol/TiltProtocol.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "analysis/BlockAverage.hpp"
+
 namespace chute {
 
 namespace {
-struct MeanError {
-  double mean = 0, error = 0;
-};
-
-// Mean and the standard error from (up to) ten block averages of a series of configurations.
-MeanError blockAverage(const std::vector<double>& v) {
-  MeanError r;
-  if (v.empty())
-    return r;
+// Mean and standard error of a series of configurations from (up to) ten contiguous blocks, as
+// the analysis estimates its own quantities.
+Estimate blockMean(const std::vector<double>& v) {
+  BlockAverage b(2); // channels: count, value
   for (double x : v)
-    r.mean += x / static_cast<double>(v.size());
-  const std::size_t nb = std::min<std::size_t>(10, v.size());
-  if (nb < 2)
-    return r;
-  const std::size_t per = v.size() / nb;
-  double ss = 0;
-  for (std::size_t b = 0; b < nb; ++b) {
-    double m = 0;
-    for (std::size_t k = b * per; k < (b + 1) * per; ++k)
-      m += v[k] / static_cast<double>(per);
-    ss += (m - r.mean) * (m - r.mean);
-  }
-  r.error = std::sqrt(ss / static_cast<double>(nb * (nb - 1)));
-  return r;
+    b.add(std::array{1.0, x});
+  return b.pooled(10).estimate([](std::span<const double> s) { return s[1] / s[0]; });
 }
 
 std::string hex(double v) {
@@ -203,18 +190,22 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
         host.maybeCheckpoint(sim, serialize());
         continue;
       }
-      const MeanError k = blockAverage(averageKe_), f = blockAverage(averagePhi_);
+      const Estimate k = blockMean(averageKe_), f = blockMean(averagePhi_);
       AngleResult row{.thetaDeg = theta_,
                       .state = AngleState::Flowing,
                       .tSteady = waited_,
-                      .ke = k.mean,
+                      .ke = k.value,
                       .keErr = k.error,
-                      .phi = f.mean,
+                      .phi = f.value,
                       .phiErr = f.error,
                       .configurations = static_cast<int>(n)};
-      const double across = static_cast<double>(n); // samples: slope per sample to the window
-      row.keDrift = k.mean > 0 ? fitTrend(averageKe_).slope * across / k.mean : 0.0;
-      row.phiDrift = fitTrend(averagePhi_).slope * across;
+      // Over the window's length (n samples), as the stationarity test projects its drift; one
+      // sample has no trend to report.
+      if (n >= 2 && k.value > 0) {
+        const double across = static_cast<double>(n);
+        row.keDrift = fitTrend(averageKe_).slope * across / k.value;
+        row.phiDrift = fitTrend(averagePhi_).slope * across;
+      }
       averageKe_.clear();
       averagePhi_.clear();
       results_.push_back(row);
@@ -243,9 +234,9 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
         phis.push_back(o.phiBulk);
         host.sample(sim, theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static);
       }
-      const MeanError k = blockAverage(kes), f = blockAverage(phis);
+      const Estimate k = blockMean(kes), f = blockMean(phis);
       results_.push_back({theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static,
-                          waited_, k.mean, k.error, f.mean, f.error, p_.staticConfigs,
+                          waited_, k.value, k.error, f.value, f.error, p_.staticConfigs,
                           ke < p_.restKE});
       rowDone(sim, host);
       host.maybeCheckpoint(sim, serialize());
