@@ -10,6 +10,7 @@ process of a resumed run and leaves out the time between them).
 import csv
 import glob
 import json
+import math
 import os
 import sys
 
@@ -65,7 +66,10 @@ def main():
     lo, hi = summary.get("theta_r_first_stopped_deg"), summary.get("theta_r_last_flowing_deg")
     table = [("quantity", "paper", "chute", "agrees")]
     if lo is not None and hi is not None:
-        table.append(("angle of repose θ_r", "≈ 19.4°", f"between {lo:g}° (stopped) and {hi:g}° (flowing)",
+        # The last angle still moving may be an unsteady one: it never stopped, nor became steady.
+        moving = [r["state"] for r in sweep if r["theta"] == hi and r["state"] in ("flowing", "unsteady")]
+        table.append(("angle of repose θ_r", "≈ 19.4°",
+                      f"between {lo:g}° (stopped) and {hi:g}° ({moving[0] if moving else 'flowing'})",
                       "yes" if lo <= 19.4 <= hi else "no"))
     if static:
         s = static[-1]
@@ -107,6 +111,12 @@ def main():
     print("|" + "---|" * len(table[0]))
     for row in table[1:]:
         print("| " + " | ".join(row) + " |")
+    # sweep.csv files from before the drift columns have none.
+    drifts = [r for r in flowing + stiff if math.isfinite(r.get("ke_drift", math.nan))]
+    if drifts:
+        print("\nchange across each average by its fitted line (ke_drift, phi_drift): " + "; ".join(
+            f"{r['theta']:g}°{' (k_n ' + format(r['kn'], 'g') + ')' if r in stiff else ''} "
+            f"KE {100 * r['ke_drift']:+.1f}%, φ {r['phi_drift']:+.4f}" for r in drifts))
     print(f"\nstepping time summed over the run's processes (from the thermo rates; branches that ran "
           f"side by side count each): {stepping_hours(run):.2f} h; "
           f"{summary.get('threads', '?')} threads in the last process")
