@@ -43,3 +43,14 @@ TEST(AnalysisBlockAverage, RatiosArePooledAndUnevenFramesSplitIntoBlocks) {
   EXPECT_DOUBLE_EQ(g.value, 2.0);
   EXPECT_DOUBLE_EQ(g.error, 0.0);
 }
+
+TEST(AnalysisBlockAverage, ASpreadFarBelowTheValueKeepsItsDigits) {
+  // Block estimates 0.6 + (0, 1, 2, 3) 1e-10, as of phi in a pile at rest: the error is
+  // 1e-10 sqrt(5 / 4 / 3) (the spread of 0, 1, 2, 3 about 1.5), which a sum of squares of
+  // numbers near 0.36 would lose to cancellation.
+  BlockAverage ba(1);
+  for (int k = 0; k < 4; ++k)
+    ba.add(std::vector<double>{0.6 + 1e-10 * k});
+  const Estimate e = ba.pooled(4).estimate([](std::span<const double> v) { return v[0]; });
+  EXPECT_NEAR(e.error, 1e-10 * std::sqrt(5.0 / 4.0 / 3.0), 1e-15);
+}

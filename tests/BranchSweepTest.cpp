@@ -181,25 +181,36 @@ TEST(BranchSweep, ParallelBranchProcessesGiveTheTableOfBranchesRunOneByOne) {
   const std::string rows = tableRows(par / "sweep.csv");
   std::printf("[ branches ]\n%s", rows.c_str());
   // The same table but for that row's drifts, which are nan; rows without an average have none.
-  const auto withoutDrifts = [](const std::string& table) {
-    std::string out, line;
-    std::istringstream in(table);
-    while (std::getline(in, line))
-      out += line.substr(0, line.rfind(',', line.rfind(',') - 1)) + "\n";
-    return out;
+  const auto lineOf = [](const std::string& table, const std::string& start) {
+    const auto at = table.find("\n" + start);
+    EXPECT_NE(at, std::string::npos) << start << " in\n" << table;
+    return at == std::string::npos ? std::string()
+                                   : table.substr(at + 1, table.find('\n', at + 1) - at - 1);
   };
-  const std::string seqRows = tableRows(seq / "sweep.csv");
-  EXPECT_EQ(withoutDrifts(rows), withoutDrifts(seqRows));
-  ASSERT_NE(seqRows.find("\n23,flowing,"), std::string::npos);
-  const std::string from23 = seqRows.substr(seqRows.find("\n23,flowing,") + 1);
-  EXPECT_TRUE(from23.substr(0, from23.find('\n')).ends_with(",nan,nan")) << seqRows;
-  for (const char* stop : {"\n8,stopped,", "\n0,static,"}) {
-    const std::string from = rows.substr(rows.find(stop) + 1);
-    const std::string line = from.substr(0, from.find('\n'));
-    EXPECT_TRUE(line.ends_with(",nan,nan")) << line;
+  const std::string par23 = lineOf(rows, "23,flowing,");
+  ASSERT_FALSE(par23.empty());
+  std::string expected = rows;
+  const std::string old23 = par23.substr(0, par23.rfind(',', par23.rfind(',') - 1)) + ",nan,nan";
+  expected.replace(expected.find(par23), par23.size(), old23);
+  EXPECT_EQ(tableRows(seq / "sweep.csv"), expected);
+  for (const char* stop : {"8,stopped,", "0,static,"})
+    EXPECT_TRUE(lineOf(rows, stop).ends_with(",nan,nan")) << rows;
+  EXPECT_FALSE(lineOf(rows, "22,flowing,").ends_with(",nan,nan")) << "averaged: drifts";
+  EXPECT_FALSE(par23.ends_with(",nan,nan"));
+  // No error where there is none to give: the unsteady row (its last block) and the static pile
+  // of static_configs = 1; ke_err and phi_err are the 5th and 7th columns.
+  const auto field = [](const std::string& line, int k) {
+    std::istringstream in(line);
+    std::string f;
+    for (int i = 0; i <= k; ++i)
+      std::getline(in, f, ',');
+    return f;
+  };
+  for (const char* start : {"24,unsteady,", "0,static,"}) {
+    EXPECT_EQ(field(lineOf(rows, start), 4), "nan") << start;
+    EXPECT_EQ(field(lineOf(rows, start), 6), "nan") << start;
   }
-  const std::string from22 = rows.substr(rows.find("\n22,flowing,") + 1);
-  EXPECT_FALSE(from22.substr(0, from22.find('\n')).ends_with(",nan,nan")) << "averaged: drifts";
+  EXPECT_NE(field(par23, 4), "nan");
   EXPECT_NE(rows.find("\n24,"), std::string::npos);
   EXPECT_NE(rows.find("\n23,flowing,"), std::string::npos);
   EXPECT_NE(rows.find("\n22,flowing,"), std::string::npos);

@@ -77,7 +77,8 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
       << "s_c 5.0 is above the soft 4.9";
   EXPECT_NE(out.find(": 1.50 h;"), std::string::npos) << out;
 
-  // A sweep.csv with the drift columns, and 20 degrees unsteady: the last angle still moving.
+  // A sweep.csv with the drift columns, 20 degrees unsteady (the last angle still moving), and a
+  // static pile of one configuration.
   const std::string table = slurp(run / "sweep.csv");
   write(run / "sweep.csv",
         "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
@@ -85,10 +86,13 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
         "21,flowing,300,20,1,0.57,0.001,1000,3.0,0.1,0.3,0.01,4.05,0.1,200000,-0.034,0.0012\n"
         "20,unsteady,2000,10,0,0.58,0,0,nan,nan,nan,nan,nan,nan,200000,nan,nan\n"
         "19,stopped,100,1e-9,0,0.59,0.0001,5,4.6,0,0.01,0,6.9,0,200000,nan,nan\n"
-        "0,static,50,1e-9,0,0.595,0.001,5,4.7,0,0.005,0,7.0,0,200000,nan,nan\n"
+        "0,static,50,1e-9,nan,0.595,nan,1,4.7,0,0.005,0,7.0,0,200000,nan,nan\n"
         "20,flowing,300,12,1,0.575,0.001,1000,3.2,0.1,0.1,0.01,5.0,0.1,20000000,0.021,-0.0004\n");
   ASSERT_EQ(compare(run, out), 0) << out;
   EXPECT_NE(rowOf(out, "angle of repose θ_r").find("and 20° (unsteady)"), std::string::npos) << out;
+  EXPECT_NE(rowOf(out, "static φ at θ = 0").find("| yes |"), std::string::npos)
+      << "one configuration: no error, judged by the paper's band alone\n"
+      << out;
   EXPECT_NE(out.find("(ke_drift, phi_drift): 21° KE -3.4%, φ +0.0012; 20° (k_n 2e+07) KE +2.1%, "
                      "φ -0.0004\n"),
             std::string::npos)

@@ -69,11 +69,12 @@ def main():
         # The last angle still moving may be an unsteady one: it never stopped, nor became steady.
         moving = [r["state"] for r in sweep if r["theta"] == hi and r["state"] in ("flowing", "unsteady")]
         table.append(("angle of repose θ_r", "≈ 19.4°",
-                      f"between {lo:g}° (stopped) and {hi:g}° ({moving[0] if moving else 'flowing'})",
+                      f"between {lo:g}° (stopped) and {hi:g}° ({moving[0] if moving else 'no such row'})",
                       "yes" if lo <= 19.4 <= hi else "no"))
     if static:
         s = static[-1]
-        ok = abs(s["phi"] - 0.599) <= 0.005 + s["phi_err"]
+        err = s["phi_err"] if math.isfinite(s["phi_err"]) else 0.0  # nan: a single configuration
+        ok = abs(s["phi"] - 0.599) <= 0.005 + err
         table.append(("static φ at θ = 0", "0.599 ± 0.005", f"{s['phi']:.4f} ± {s['phi_err']:.4f}",
                       "yes" if ok else "no"))
     if flowing:
@@ -115,7 +116,7 @@ def main():
     drifts = [r for r in flowing + stiff if math.isfinite(r.get("ke_drift", math.nan))]
     if drifts:
         print("\nchange across each average by its fitted line (ke_drift, phi_drift): " + "; ".join(
-            f"{r['theta']:g}°{' (k_n ' + format(r['kn'], 'g') + ')' if r in stiff else ''} "
+            f"{r['theta']:g}°{' (k_n ' + format(r['kn'], 'g') + ')' if r['kn'] != base_kn else ''} "
             f"KE {100 * r['ke_drift']:+.1f}%, φ {r['phi_drift']:+.4f}" for r in drifts))
     print(f"\nstepping time summed over the run's processes (from the thermo rates; branches that ran "
           f"side by side count each): {stepping_hours(run):.2f} h; "

@@ -2,7 +2,6 @@
 // of configurations, give one estimate per block; their spread gives the error.
 #pragma once
 
-#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -28,20 +27,22 @@ struct PooledSums {
   template <class F> Estimate estimate(F&& f) const {
     Estimate e;
     e.value = f(std::span<const double>(all));
-    double s = 0, s2 = 0;
-    std::size_t nb = 0;
+    std::vector<double> v;
     for (const auto& b : blocks) {
-      const double v = f(std::span<const double>(b));
-      if (!std::isfinite(v))
-        continue;
-      s += v;
-      s2 += v * v;
-      ++nb;
+      const double x = f(std::span<const double>(b));
+      if (std::isfinite(x))
+        v.push_back(x);
     }
-    if (nb >= 2) {
-      const double m = s / static_cast<double>(nb);
-      const double var = std::max(0.0, s2 / static_cast<double>(nb) - m * m);
-      e.error = std::sqrt(var / static_cast<double>(nb - 1));
+    if (v.size() >= 2) {
+      // Centred (two passes): a spread far below the value, as of phi in a pile at rest, keeps
+      // its digits, which the sum of squares would cancel away.
+      const double nb = static_cast<double>(v.size());
+      double m = 0, ss = 0;
+      for (double x : v)
+        m += x / nb;
+      for (double x : v)
+        ss += (x - m) * (x - m);
+      e.error = std::sqrt(ss / (nb * (nb - 1)));
     }
     return e;
   }

@@ -155,7 +155,9 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
       } else if (series_.verdict().steady) {
         stage_ = Stage::Average;
       } else if (waited_ >= p_.maxWait) {
-        results_.push_back({theta_, AngleState::Unsteady, waited_, ke, 0, phi, 0, 0});
+        // The last block, not an average: no error to give.
+        const double none = std::numeric_limits<double>::quiet_NaN();
+        results_.push_back({theta_, AngleState::Unsteady, waited_, ke, none, phi, none, 0});
         rowDone(sim, host);
       }
       host.maybeCheckpoint(sim, serialize());
@@ -201,9 +203,10 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
                       .configurations = static_cast<int>(n)};
       // Over the window's length (n samples), as the stationarity test projects its drift; one
       // sample has no trend to report.
-      if (n >= 2 && k.value > 0) {
+      if (n >= 2) {
         const double across = static_cast<double>(n);
-        row.keDrift = fitTrend(averageKe_).slope * across / k.value;
+        if (k.value > 0)
+          row.keDrift = fitTrend(averageKe_).slope * across / k.value;
         row.phiDrift = fitTrend(averagePhi_).slope * across;
       }
       averageKe_.clear();
@@ -247,8 +250,8 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
 std::string TiltProtocol::serialize() const {
   std::ostringstream out;
   out << "stage " << static_cast<int>(stage_) << "\nangle " << angleIndex_ << " " << hex(theta_)
-      << " " << hex(waited_) << "\nseries " << series_.serialize() << "\nrows "
-      << results_.size() << "\n";
+      << " " << hex(waited_) << "\nseries " << series_.serialize() << "\nrows " << results_.size()
+      << "\n";
   for (const auto& r : results_)
     out << hex(r.thetaDeg) << " " << static_cast<int>(r.state) << " " << hex(r.tSteady) << " "
         << hex(r.ke) << " " << hex(r.keErr) << " " << hex(r.phi) << " " << hex(r.phiErr) << " "
