@@ -128,7 +128,7 @@ PairData pairData(const ContactLaw& law, const ParticleStore& store, const Perio
 template <class Real>
 void sumContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                       const VerletList& list, ContactHistory& history, PairForceArrays& out,
-                      const BodyForce* body) {
+                      const ExternalForce* external) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
   const PairData d = pairData(law, store, box, list, history, out);
   const std::uint32_t *pi = d.pi, *pj = d.pj;
@@ -190,7 +190,7 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
       }
     }
     // Each block adds the shares of the cross pairs reaching into it, in ascending pair order,
-    // and then the body forces of its particles, whose contact sums are now complete. The
+    // and then the external forces of its particles, whose contact sums are now complete. The
     // shares come from other blocks' entries, so all blocks must be done first.
 #pragma omp barrier
     while (cross.claim(blk)) {
@@ -204,13 +204,13 @@ void sumContactForces(const ContactLaw& law, ParticleStore& store, const Periodi
         ty[b] += on ? d.oty[m] : 0.0;
         tz[b] += on ? d.otz[m] : 0.0;
       }
-      if (body) {
-        const BodyForce g = *body;
+      if (external) {
+        const ExternalForce g = *external;
         const std::ptrdiff_t s0 = blk * kBlock, s1 = std::min(n, s0 + kBlock);
 #pragma omp simd
         for (std::ptrdiff_t p = s0; p < s1; ++p)
-          g.addTo(d.im[p], d.vx[p], d.vy[p], d.vz[p], d.wx[p], d.wy[p], d.wz[p], fx[p], fy[p],
-                  fz[p], tx[p], ty[p], tz[p]);
+          g.addTo(d.im[p], d.z[p], d.vx[p], d.vy[p], d.vz[p], d.wx[p], d.wy[p], d.wz[p], fx[p],
+                  fy[p], fz[p], tx[p], ty[p], tz[p]);
       }
     }
   }
@@ -271,14 +271,14 @@ void evaluatePairs(const ContactLaw& law, const ParticleStore& store, const Peri
 
 void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& out,
-                          const BodyForce* body) {
+                          const ExternalForce* external) {
   out.resize(list.size());
 #ifdef CHUTE_SLOW_PAIR_KERNEL
   // Built only by tools/perf-gate-selftest.sh: a read-only extra pass doubles the kernel's cost
   // (the physics is unchanged), to show that the performance gate catches a slower kernel.
   evaluatePairs(law.setupPass(), store, box, list, history, out);
 #endif
-  sumContactForces<double>(law, store, box, list, history, out, body);
+  sumContactForces<double>(law, store, box, list, history, out, external);
 }
 
 void computeContactForcesFloatLaw(const ContactLaw& law, ParticleStore& store,

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "model/BodyForce.hpp"
+#include "model/ExternalForce.hpp"
 #include "model/HertzHistoryForce.hpp"
 #include "neighbours/ContactHistory.hpp"
 #include "neighbours/VerletList.hpp"
@@ -39,11 +39,12 @@ struct PairForceArrays {
 // list, the same for any thread count. The law runs as a SIMD loop over a block's touching
 // pairs; the sum onto particles is a plain loop, because on AVX2 (no scatter instruction) a SIMD
 // scatter over conflict-free colour groups measured slower (BM_ContactForces, README).
-// With `body`, each block then adds the body forces of its particles in the same pass, so that
+// With `external`, each block then adds the external forces of its particles (gravity, damping,
+// the plate: ExternalForce) in the same pass, so that
 // store.f and store.t hold the total.
 void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& pairs,
-                          const BodyForce* body = nullptr);
+                          const ExternalForce* external = nullptr);
 
 // The mixed-precision study: separations and all sums in double, the law itself in float.
 // Benchmarked only (BM_ContactForcesPrecision: about 3% faster, so not adopted and not used by

@@ -197,37 +197,3 @@ TEST(Periodic, PairsAcrossTheXAndYBoundariesInteract) {
     EXPECT_NEAR(fb, -expected, 1e-9 * expected) << "axis " << axis;
   }
 }
-
-// The plate under the bed: a sphere that has slipped below the bed's lowest centre falls onto it
-// and bounces back to the height it fell from (a reflection conserves energy; free fall from
-// z0 = 3 d at g = 1 reaches the floor after sqrt(2 z0) tau and is back at the top after twice
-// that), instead of falling out of the pile.
-TEST(Conservation, ASphereBelowTheBedBouncesOffTheFloorToItsStartingHeight) {
-  SimulationParams p = test::isolatedParams();
-  p.gravity = 1.0;
-  ParticleStore store;
-  store.add(1, ParticleType::Bed, 1.0, 1.0, 0.25); // the floor is at the lowest bed centre
-  store.add(2, ParticleType::Bed, 2.0, 1.0, 0.75);
-  store.add(3, ParticleType::Mobile, 7.0, 7.0, 3.25);
-  Simulation sim(p, store);
-  ASSERT_EQ(sim.floorZ(), 0.25);
-  const double fall = std::sqrt(2.0 * 3.0);
-  double lowest = 1e9, highestAfter = -1e9;
-  const auto steps = static_cast<std::int64_t>(std::llround(2.2 * fall / p.dt));
-  // Slots follow the Morton order, so the spheres are found by id.
-  const auto zOf = [&](int id) {
-    const auto& q = sim.particles();
-    return q.z[static_cast<std::size_t>(std::find(q.id.begin(), q.id.end(), id) - q.id.begin())];
-  };
-  for (std::int64_t s = 0; s < steps; ++s) {
-    sim.step();
-    const double z = zOf(3);
-    lowest = std::min(lowest, z);
-    if (sim.time() > 1.5 * fall)
-      highestAfter = std::max(highestAfter, z);
-  }
-  EXPECT_GE(lowest, 0.25) << "the centre must never be below the floor after a step";
-  EXPECT_LT(lowest, 0.25 + 1e-3) << "the sphere must reach the floor";
-  EXPECT_NEAR(highestAfter, 3.25, 1e-3) << "the bounce must give back the height it fell";
-  EXPECT_EQ(zOf(1), 0.25) << "the bed stays put";
-}

@@ -213,6 +213,7 @@ struct CrossCheck {
   Differences worst; // over the snapshots after step 0
   bool matchedEverywhere = true; // every sphere found in every snapshot
   std::size_t atoms = 0, mobile = 0, contacts = 0, maxSliding = 0, slidContacts = 0;
+  std::size_t onPlate = 0; // most mobile spheres in contact with the plate at once
   long long chuteRebuilds = 0, lammpsRebuilds = 0;
   double forceScale = 1.0;
   bool bedForces = false; // the bed's forces compared too
@@ -284,6 +285,11 @@ CrossCheck crossCheck(const std::string& label, SimulationParams p, const Partic
         slid.insert(pairKey(ids[list.i[k]], ids[list.j[k]]));
       }
     c.maxSliding = std::max(c.maxSliding, sliding);
+    const auto& q = sim.particles();
+    std::size_t below = 0;
+    for (std::size_t k = 0; k < q.size(); ++k)
+      below += q.isMobile(k) && q.z[k] < sim.floorZ() ? 1 : 0;
+    c.onPlate = std::max(c.onPlate, below);
     if (s % kDumpEvery == 0) {
       const auto snap = dump.find(s);
       if (snap == dump.end())
@@ -389,6 +395,52 @@ TEST(LammpsCrossCheck, HertzWithTheBedInfinitelyHeavyAgreesToRoundOff) {
   SimulationParams p = chuteParams(ContactModel::Hertz);
   p.contact.bedInvMass = 0.0;
   expectAgreement(crossCheck("Hertz, fix freeze", p, densePile(ContactModel::Hertz), 1.0));
+}
+
+// Two layers of spheres on the plate under a sparse bed, thrown about: the lower one starts in
+// contact with the plate, the upper one presses onto it. Every sphere in the lower layer is in a
+// hole of the bed, as a sphere that slipped through a thin bed is.
+ParticleStore spheresOnThePlate() {
+  ParticleStore store;
+  std::int32_t id = 1;
+  for (const double x : {0.0, 3.0})
+    for (const double y : {0.0, 3.0})
+      store.add(id++, ParticleType::Bed, x, y, 0.25);
+  Random rng(20261218);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (const double z : {0.245, 1.23}) {
+        store.add(id, ParticleType::Mobile, 0.75 + 1.5 * i, 0.75 + 1.5 * j, z);
+        const std::size_t k = store.size() - 1;
+        store.vx[k] = 0.6 * (rng.uniform() - 0.5);
+        store.vy[k] = 0.6 * (rng.uniform() - 0.5);
+        store.vz[k] = -rng.uniform();
+        store.wx[k] = 2.0 * (rng.uniform() - 0.5);
+        ++id;
+      }
+  return store;
+}
+
+// The plate is LAMMPS's fix wall/gran with the pair's law and no friction (the deck's), for
+// both laws: the same forces, bounces and pressed contacts to round-off.
+TEST(LammpsCrossCheck, ThePlateUnderTheBedAgreesToRoundOff) {
+  if (!haveLammps())
+    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  const test::OmpThreads one(1);
+  for (const ContactModel model : {ContactModel::Hertz, ContactModel::Hooke}) {
+    SimulationParams p = chuteParams(model);
+    p.thetaDeg = 0.0; // no sliding off along a frictionless plate
+    const CrossCheck c = crossCheck(model == ContactModel::Hertz ? "plate, Hertz" : "plate, Hooke",
+                                    p, spheresOnThePlate(), 1.0);
+    EXPECT_EQ(c.start.matched, c.atoms);
+    EXPECT_TRUE(c.matchedEverywhere);
+    EXPECT_EQ(c.onPlate, 16u) << "the whole lower layer must press on the plate";
+    EXPECT_LT(c.start.f, kTolF);
+    EXPECT_LT(c.worst.x, kTolX);
+    EXPECT_LT(c.worst.v, kTolV);
+    EXPECT_LT(c.worst.w, kTolW);
+    EXPECT_LT(c.worst.f, kTolF);
+  }
 }
 
 // The check must be able to fail: LAMMPS given the paper's k_n without the Hertz factor 2

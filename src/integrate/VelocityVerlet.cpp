@@ -11,10 +11,10 @@ namespace chute {
 
 namespace {
 // Drift = true also moves the spheres, in the same pass over the columns, and returns whether
-// one ended up further than watch allows from its reference position; a sphere that drifts below
-// floorZ is reflected back above it (the plate under the bed). Without Drift both are unused.
+// one ended up further than watch allows from its reference position. Without Drift, watch is
+// unused.
 template <bool Drift>
-bool kick(ParticleStore& s, double dt, const DriftWatch* watch, double floorZ) {
+bool kick(ParticleStore& s, double dt, const DriftWatch* watch) {
   const double dtf = 0.5 * dt;
   const double rot = dtf * kMass / kInertia; // invMass * m / I = 1/I for mobile, 0 for bed
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
@@ -48,11 +48,6 @@ bool kick(ParticleStore& s, double dt, const DriftWatch* watch, double floorZ) {
         x[k] += dt * vx[k];
         y[k] += dt * vy[k];
         z[k] += dt * vz[k];
-        // Selects, not a branch: spheres are never below the floor but when one slipped
-        // through the bed, and then the others' values pass through unchanged.
-        const bool below = z[k] < floorZ;
-        z[k] = below ? 2.0 * floorZ - z[k] : z[k];
-        vz[k] = below ? -vz[k] : vz[k];
         const double dx = x[k] - x0[k], dy = y[k] - y0[k], dz = z[k] - z0[k];
         moved = std::max(moved, dx * dx + dy * dy + dz * dz > limit2 ? 1 : 0);
       }
@@ -64,10 +59,10 @@ bool kick(ParticleStore& s, double dt, const DriftWatch* watch, double floorZ) {
 }
 } // namespace
 
-bool verletFirstHalf(ParticleStore& s, double dt, const DriftWatch& watch, double floorZ) {
-  return kick<true>(s, dt, &watch, floorZ);
+bool verletFirstHalf(ParticleStore& s, double dt, const DriftWatch& watch) {
+  return kick<true>(s, dt, &watch);
 }
 
-void verletSecondHalf(ParticleStore& s, double dt) { kick<false>(s, dt, nullptr, 0.0); }
+void verletSecondHalf(ParticleStore& s, double dt) { kick<false>(s, dt, nullptr); }
 
 } // namespace chute

@@ -13,11 +13,8 @@ struct DriftWatch {
 };
 
 // Half kick of v and w, then drift of x. Frozen spheres (invMass 0) stay put without a branch.
-// A sphere whose centre drifts below floorZ is reflected back above it, its vz reversed (LAMMPS
-// fix wall/reflect): the plate under the rough bed, which keeps a sphere that slips through a
-// hole in the bed from falling out of the pile. Returns whether some sphere is now further than
-// watch allows from its reference.
-bool verletFirstHalf(ParticleStore& store, double dt, const DriftWatch& watch, double floorZ);
+// Returns whether some sphere is now further than watch allows from its reference.
+bool verletFirstHalf(ParticleStore& store, double dt, const DriftWatch& watch);
 // Second half kick with the forces of the new positions.
 void verletSecondHalf(ParticleStore& store, double dt);
 

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "model/Units.hpp"
+
 namespace chute {
 
 std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
@@ -39,8 +41,12 @@ std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
     add("fix freezebed bed freeze");
   else
     add("# the bed is not integrated, so it stays at rest, with m_eff = m/2 in its contacts");
+  // LAMMPS's wall contact has the prefactor sqrt(delta R) = sqrt(delta/2) for d = 1, chute's
+  // plateForce sqrt(2 delta/d): the same factor 2 as between spheres.
   if (std::isfinite(o.floorZ))
-    add(fmt::format("fix floor mobile wall/reflect zlo {:.17g}", o.floorZ));
+    add(fmt::format("fix plate mobile wall/gran {} {:.17g} 0 {:.17g} 0 0 0 zplane {:.17g} NULL",
+                    hertz ? "hertz/history" : "hooke", scale * p.contact.kn,
+                    scale * p.contact.gammaN, o.floorZ - kRadius));
   add(fmt::format("fix grav mobile gravity {:.17g} chute {:.17g}", p.gravity, p.thetaDeg));
   if (p.globalDamping > 0) {
     add("# chute also damps spins at the same rate; LAMMPS's fix viscous damps translation only.");

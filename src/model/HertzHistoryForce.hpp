@@ -184,6 +184,21 @@ template <class Real>
   plastic = write ? next.plastic : plastic;
 }
 
+// The plate under the bed: the same law for a sphere against a flat, frictionless plane, the
+// limit of a contact with a sphere of infinite radius and mass (LAMMPS fix wall/gran with
+// xmu = 0). A mobile sphere whose centre is `depth` below the plate's level overlaps it by depth
+// and feels F_z = P (k_n depth - gamma_n m v_z), with P = sqrt(2 depth / d) for Hertz (R_eff =
+// d/2 against d/4 between two spheres) and 1 for Hooke; 0 when depth <= 0. The damping is what
+// lets a sphere that carries a load at the plate come to rest: reflecting it off the plane
+// (z -> 2 z_plate - z) gains energy at every bounce, and kept such a sphere moving at up to
+// 0.15 sqrt(gd) under the global damping (tests Plate.*).
+[[gnu::always_inline]] inline double plateForce(const ContactLaw& law, double depth, double vz) {
+  const double delta = std::max(depth, 0.0); // also for depth = -inf: no plate
+  const double touching = depth > 0.0 ? 1.0 : 0.0;
+  const double poly = law.hertz > 0.0 ? std::sqrt(2.0 * delta / kDiameter) : 1.0;
+  return touching * poly * (law.kn * delta - law.gammaN * kMass * vz);
+}
+
 [[gnu::always_inline]] inline void evaluateContact(const ContactLaw& law, const ContactInput& in,
                                                    double& sx, double& sy, double& sz,
                                                    double& touching, double& plastic,

@@ -1,4 +1,4 @@
-// Step loop: half kick + drift, neighbour check, contact forces and gravity, half kick.
+// Step loop: half kick + drift, neighbour check, contact and external forces, half kick.
 #include "sim/Simulation.hpp"
 
 #include <algorithm>
@@ -114,15 +114,15 @@ void Simulation::rebuild() {
 }
 
 void Simulation::computeForces(const ContactLaw& law) {
-  const BodyForce body{gx_, gz_, params_.globalDamping};
-  computeContactForces(law, store_, params_.box, list_, history_, pairForces_, &body);
+  const ExternalForce external{gx_, gz_, params_.globalDamping, floorZ_, law};
+  computeContactForces(law, store_, params_.box, list_, history_, pairForces_, &external);
 }
 
 void Simulation::step() {
   // The drift reports in the same pass whether a sphere moved more than half the skin since the
   // last rebuild (a max-reduction of a flag: exact, the same decision for any thread count).
   const DriftWatch watch{x0_.data(), y0_.data(), z0_.data(), 0.25 * params_.skin * params_.skin};
-  if (verletFirstHalf(store_, params_.dt, watch, floorZ_))
+  if (verletFirstHalf(store_, params_.dt, watch))
     rebuild();
   computeForces(law_);
   verletSecondHalf(store_, params_.dt);

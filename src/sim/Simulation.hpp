@@ -51,7 +51,8 @@ public:
   std::int64_t stepCount() const { return step_; }
   double time() const { return static_cast<double>(step_) * params_.dt; }
   std::int64_t rebuildCount() const { return rebuilds_; }
-  // Mobile spheres' centres are kept above this plane under the bed (verletFirstHalf).
+  // The plate under the bed pushes a mobile sphere whose centre is below this level back up, by
+  // the contact law (plateForce, applied with the external forces).
   double floorZ() const { return floorZ_; }
 
   // Forces a rebuild now (after the state was edited from outside) and recomputes forces.
