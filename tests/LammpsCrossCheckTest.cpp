@@ -1,6 +1,6 @@
 // Cross-check against LAMMPS (/usr/bin/lmp: pair gran/hertz/history or gran/hooke/history, fix
-// nve/sphere, fix gravity chute, fix freeze or none): both codes run one dense chute state and
-// must agree.
+// nve/sphere, fix gravity chute, fix wall/gran for the plate, fix freeze or none): both codes run
+// one chute state (a dense pile, or spheres at the plate) and must agree.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -156,9 +156,9 @@ struct Differences {
 
 // chute's state against a LAMMPS snapshot, matched by id. Positions are compared modulo the
 // box (LAMMPS remaps into the box at reneighbouring, chute at its own rebuilds). LAMMPS's f of
-// a mobile sphere is the contact sum plus fix gravity's m g, as is chute's; that of a bed
-// sphere is its contact sum alone, as is chute's, unless fix freeze (bed_damping_mass =
-// mobile) has zeroed it: bedForces says whether LAMMPS still has them.
+// a mobile sphere is the contact sum plus fix gravity's m g and fix wall/gran's plate force, as
+// is chute's; that of a bed sphere is its contact sum alone, as is chute's, unless fix freeze
+// (bed_damping_mass = mobile) has zeroed it: bedForces says whether LAMMPS still has them.
 Differences compare(const Snapshot& lmp, const ParticleStore& s, const PeriodicBox& box,
                     double forceScale, bool bedForces) {
   Differences d;
@@ -213,7 +213,7 @@ struct CrossCheck {
   Differences worst; // over the snapshots after step 0
   bool matchedEverywhere = true; // every sphere found in every snapshot
   std::size_t atoms = 0, mobile = 0, contacts = 0, maxSliding = 0, slidContacts = 0;
-  std::size_t onPlate = 0; // most mobile spheres in contact with the plate at once
+  std::size_t plateLandings = 0; // mobile spheres that came down onto the plate during the run
   long long chuteRebuilds = 0, lammpsRebuilds = 0;
   double forceScale = 1.0;
   bool bedForces = false; // the bed's forces compared too
@@ -273,6 +273,9 @@ CrossCheck crossCheck(const std::string& label, SimulationParams p, const Partic
   std::string growth;
   std::set<std::uint64_t> slid;
   const std::int64_t rebuildsBefore = sim.rebuildCount();
+  std::map<std::int32_t, bool> onPlate; // by id: the slots follow the Morton order
+  for (std::size_t k = 0; k < sim.particles().size(); ++k)
+    onPlate[sim.particles().id[k]] = sim.particles().z[k] < sim.floorZ();
   for (std::int64_t s = 1; s <= kSteps; ++s) {
     sim.step();
     const auto& h = sim.history();
@@ -286,10 +289,11 @@ CrossCheck crossCheck(const std::string& label, SimulationParams p, const Partic
       }
     c.maxSliding = std::max(c.maxSliding, sliding);
     const auto& q = sim.particles();
-    std::size_t below = 0;
-    for (std::size_t k = 0; k < q.size(); ++k)
-      below += q.isMobile(k) && q.z[k] < sim.floorZ() ? 1 : 0;
-    c.onPlate = std::max(c.onPlate, below);
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      const bool now = q.isMobile(k) && q.z[k] < sim.floorZ();
+      c.plateLandings += now && !onPlate[q.id[k]] ? 1 : 0;
+      onPlate[q.id[k]] = now;
+    }
     if (s % kDumpEvery == 0) {
       const auto snap = dump.find(s);
       if (snap == dump.end())
@@ -397,32 +401,40 @@ TEST(LammpsCrossCheck, HertzWithTheBedInfinitelyHeavyAgreesToRoundOff) {
   expectAgreement(crossCheck("Hertz, fix freeze", p, densePile(ContactModel::Hertz), 1.0));
 }
 
-// Two layers of spheres on the plate under a sparse bed, thrown about: the lower one starts in
-// contact with the plate, the upper one presses onto it. Every sphere in the lower layer is in a
-// hole of the bed, as a sphere that slipped through a thin bed is.
+// Two layers of spheres at the plate under a sparse bed (its level the bed's centres, 0.25 d),
+// thrown about. In the lower layer, half start in contact with the plate and half just above it,
+// falling onto it; the first sits in a hole of the bed, touching two bed spheres and the plate,
+// as a sphere that slipped through a thin bed does. The upper layer starts overlapping the lower
+// one by 0.015 d, so the pairs push both layers apart from the start.
 ParticleStore spheresOnThePlate() {
   ParticleStore store;
   std::int32_t id = 1;
   for (const double x : {0.0, 3.0})
     for (const double y : {0.0, 3.0})
       store.add(id++, ParticleType::Bed, x, y, 0.25);
+  store.add(id++, ParticleType::Bed, 1.45, 0.0, 0.25);
   Random rng(20261218);
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
-      for (const double z : {0.245, 1.23}) {
-        store.add(id, ParticleType::Mobile, 0.75 + 1.5 * i, 0.75 + 1.5 * j, z);
+    for (int j = 0; j < 4; ++j) {
+      const bool inHole = i == 0 && j == 0; // 0.994 d from the bed spheres at x = 0 and 1.45
+      const double x = inHole ? 0.725 : 0.75 + 1.5 * i, y = inHole ? 0.68 : 0.75 + 1.5 * j;
+      const bool falling = (i + j) % 2 == 1;
+      const double z = falling ? 0.27 : 0.245;
+      for (const double zk : {z, z + 0.985}) {
+        store.add(id++, ParticleType::Mobile, x, y, zk);
         const std::size_t k = store.size() - 1;
         store.vx[k] = 0.6 * (rng.uniform() - 0.5);
         store.vy[k] = 0.6 * (rng.uniform() - 0.5);
-        store.vz[k] = -rng.uniform();
+        store.vz[k] = falling ? -0.8 - 0.4 * rng.uniform() : -rng.uniform();
         store.wx[k] = 2.0 * (rng.uniform() - 0.5);
-        ++id;
       }
+    }
   return store;
 }
 
 // The plate is LAMMPS's fix wall/gran with the pair's law and no friction (the deck's), for
-// both laws: the same forces, bounces and pressed contacts to round-off.
+// both laws: the same forces on spheres at rest on it, landing on it and leaving it, to
+// round-off (measured: |dF|/<F> about 1e-14, like the pile's kTolKernel at step 0).
 TEST(LammpsCrossCheck, ThePlateUnderTheBedAgreesToRoundOff) {
   if (!haveLammps())
     GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
@@ -434,8 +446,11 @@ TEST(LammpsCrossCheck, ThePlateUnderTheBedAgreesToRoundOff) {
                                     p, spheresOnThePlate(), 1.0);
     EXPECT_EQ(c.start.matched, c.atoms);
     EXPECT_TRUE(c.matchedEverywhere);
-    EXPECT_EQ(c.onPlate, 16u) << "the whole lower layer must press on the plate";
-    EXPECT_LT(c.start.f, kTolF);
+    EXPECT_EQ(c.plateLandings, 8u) << "the falling half of the lower layer must land";
+    EXPECT_EQ(c.start.bedInContact, 2u) << "the sphere in the hole must touch two bed spheres";
+    EXPECT_LT(c.start.f, kTolKernel);
+    EXPECT_LT(c.start.fBed, kTolKernel);
+    EXPECT_LT(c.worst.fBed, kTolF);
     EXPECT_LT(c.worst.x, kTolX);
     EXPECT_LT(c.worst.v, kTolV);
     EXPECT_LT(c.worst.w, kTolW);

@@ -28,31 +28,28 @@ std::size_t slotOf(const Simulation& sim, int id) {
   return static_cast<std::size_t>(std::find(q.id.begin(), q.id.end(), id) - q.id.begin());
 }
 
-// The fall from h above the plate, the contact and the rise, as one ODE in the height u of the
+// The contact of a sphere that fell from h above the plate, as an ODE in the height u of the
 // centre above the plate: u'' = -g + P(-u) (k_n (-u) - gamma_n u') for u < 0, P(x) = sqrt(2x).
-// Classical RK4 at a step far below chute's; returns the highest u after the bounce.
+// Classical RK4 at a step far below chute's from touchdown at sqrt(2 g h) until the sphere
+// leaves the plate; the free flights before and after are exact. Returns the rebound height, or
+// NaN if the sphere has not left the plate within a time unit (an overdamped contact).
 double reboundHeightByRk4(double h, double g, double kn, double gammaN, double step) {
   const auto accel = [&](double u, double v) {
     const double x = std::max(-u, 0.0);
     return -g + (u < 0.0 ? std::sqrt(2.0 * x) * (kn * x - gammaN * v) : 0.0);
   };
-  double u = h, v = 0.0;
-  bool bounced = false;
-  double highest = -1e9;
-  for (;;) {
+  double u = 0.0, v = -std::sqrt(2.0 * g * h);
+  for (long long n = 0; static_cast<double>(n) * step < 1.0; ++n) {
     const double k1u = v, k1v = accel(u, v);
     const double k2u = v + 0.5 * step * k1v, k2v = accel(u + 0.5 * step * k1u, k2u);
     const double k3u = v + 0.5 * step * k2v, k3v = accel(u + 0.5 * step * k2u, k3u);
     const double k4u = v + step * k3v, k4v = accel(u + step * k3u, k4u);
     u += step / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
     v += step / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-    bounced = bounced || u < 0.0;
-    if (bounced && u > 0.0) {
-      highest = std::max(highest, u);
-      if (v < 0.0)
-        return highest;
-    }
+    if (u > 0.0 && v > 0.0)
+      return u + v * v / (2.0 * g);
   }
+  return std::nan("");
 }
 
 } // namespace

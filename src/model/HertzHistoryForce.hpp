@@ -1,5 +1,6 @@
 // The one definition of the contact law: Hertz (or Hooke) normal force with Mindlin-style
-// tangential spring, shear history and Coulomb truncation (paper Eqs. 1-3).
+// tangential spring, shear history and Coulomb truncation (paper Eqs. 1-3), between two spheres
+// and, without friction, between a sphere and the plate under the bed.
 #pragma once
 
 #include <algorithm>
@@ -190,8 +191,8 @@ template <class Real>
 // and feels F_z = P (k_n depth - gamma_n m v_z), with P = sqrt(2 depth / d) for Hertz (R_eff =
 // d/2 against d/4 between two spheres) and 1 for Hooke; 0 when depth <= 0. The damping is what
 // lets a sphere that carries a load at the plate come to rest: reflecting it off the plane
-// (z -> 2 z_plate - z) gains energy at every bounce, and kept such a sphere moving at up to
-// 0.15 sqrt(gd) under the global damping (tests Plate.*).
+// (z -> 2 z_plate - z) gains energy at every bounce, and kept such a sphere of the full run's
+// pile at 0 deg moving at 0.05-0.09 sqrt(gd) under the global damping (README; tests Plate.*).
 [[gnu::always_inline]] inline double plateForce(const ContactLaw& law, double depth, double vz) {
   const double delta = std::max(depth, 0.0); // also for depth = -inf: no plate
   const double touching = depth > 0.0 ? 1.0 : 0.0;

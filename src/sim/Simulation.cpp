@@ -114,7 +114,8 @@ void Simulation::rebuild() {
 }
 
 void Simulation::computeForces(const ContactLaw& law) {
-  const ExternalForce external{gx_, gz_, params_.globalDamping, floorZ_, law};
+  const ExternalForce external{
+      .gx = gx_, .gz = gz_, .damping = params_.globalDamping, .floorZ = floorZ_, .law = law};
   computeContactForces(law, store_, params_.box, list_, history_, pairForces_, &external);
 }
 
