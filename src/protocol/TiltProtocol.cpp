@@ -157,7 +157,14 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
       } else if (waited_ >= p_.maxWait) {
         // The last block, not an average: no error to give.
         const double none = std::numeric_limits<double>::quiet_NaN();
-        results_.push_back({theta_, AngleState::Unsteady, waited_, ke, none, phi, none, 0});
+        results_.push_back({.thetaDeg = theta_,
+                            .state = AngleState::Unsteady,
+                            .tSteady = waited_,
+                            .ke = ke,
+                            .keErr = none,
+                            .phi = phi,
+                            .phiErr = none,
+                            .configurations = 0});
         rowDone(sim, host);
       }
       host.maybeCheckpoint(sim, serialize());
@@ -238,9 +245,16 @@ void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& r
         host.sample(sim, theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static);
       }
       const Estimate k = blockMean(kes), f = blockMean(phis);
-      results_.push_back({theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static,
-                          waited_, k.value, k.error, f.value, f.error, p_.staticConfigs,
-                          ke < p_.restKE});
+      results_.push_back(
+          {.thetaDeg = theta_,
+           .state = stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static,
+           .tSteady = waited_,
+           .ke = k.value,
+           .keErr = k.error,
+           .phi = f.value,
+           .phiErr = f.error,
+           .configurations = p_.staticConfigs,
+           .relaxed = ke < p_.restKE});
       rowDone(sim, host);
       host.maybeCheckpoint(sim, serialize());
     }
