@@ -327,11 +327,21 @@ bool haveLammps() {
   return fs::exists(kLmp);
 }
 
+// Every sphere found in both codes at every snapshot, and their trajectories the same to
+// round-off after step 0.
+void expectSameTrajectories(const CrossCheck& c) {
+  EXPECT_EQ(c.start.matched, c.atoms);
+  EXPECT_TRUE(c.matchedEverywhere);
+  EXPECT_LT(c.worst.x, kTolX);
+  EXPECT_LT(c.worst.v, kTolV);
+  EXPECT_LT(c.worst.w, kTolW);
+  EXPECT_LT(c.worst.f, kTolF);
+}
+
 void expectAgreement(const CrossCheck& c) {
   // Every sphere present in both codes at every snapshot: none lost by LAMMPS, none renumbered.
   ASSERT_GE(c.mobile, 600u);
-  EXPECT_EQ(c.start.matched, c.atoms);
-  EXPECT_TRUE(c.matchedEverywhere);
+  expectSameTrajectories(c);
   // The state must exercise what is compared: a pile in contact (mean coordination above 1; the
   // exact value depends on the compiler's round-off in the chaotic settling), the
   // Coulomb branch taken often, and the history carried through list rebuilds in both codes.
@@ -343,10 +353,6 @@ void expectAgreement(const CrossCheck& c) {
   EXPECT_EQ(c.start.x, 0.0); // both read the same doubles
   EXPECT_LT(c.start.fInterior, kTolKernel);
   EXPECT_LT(c.start.f, kTolF);
-  EXPECT_LT(c.worst.x, kTolX);
-  EXPECT_LT(c.worst.v, kTolV);
-  EXPECT_LT(c.worst.w, kTolW);
-  EXPECT_LT(c.worst.f, kTolF);
   // Without fix freeze LAMMPS keeps the bed's contact sums: the forces the pile puts on the
   // bed (its share of the stress, the bed contacts of P(f)) must agree as well, on a bed that
   // carries the pile (a fifth of its spheres or more touched).
@@ -444,17 +450,12 @@ TEST(LammpsCrossCheck, ThePlateUnderTheBedAgreesToRoundOff) {
     p.thetaDeg = 0.0; // no sliding off along a frictionless plate
     const CrossCheck c = crossCheck(model == ContactModel::Hertz ? "plate, Hertz" : "plate, Hooke",
                                     p, spheresOnThePlate(), 1.0);
-    EXPECT_EQ(c.start.matched, c.atoms);
-    EXPECT_TRUE(c.matchedEverywhere);
+    expectSameTrajectories(c);
     EXPECT_EQ(c.plateLandings, 8u) << "the falling half of the lower layer must land";
     EXPECT_EQ(c.start.bedInContact, 2u) << "the sphere in the hole must touch two bed spheres";
     EXPECT_LT(c.start.f, kTolKernel);
     EXPECT_LT(c.start.fBed, kTolKernel);
     EXPECT_LT(c.worst.fBed, kTolF);
-    EXPECT_LT(c.worst.x, kTolX);
-    EXPECT_LT(c.worst.v, kTolV);
-    EXPECT_LT(c.worst.w, kTolW);
-    EXPECT_LT(c.worst.f, kTolF);
   }
 }
 
