@@ -40,8 +40,7 @@ struct PairForceArrays {
 // pairs; the sum onto particles is a plain loop, because on AVX2 (no scatter instruction) a SIMD
 // scatter over conflict-free colour groups measured slower (BM_ContactForces, README).
 // With `external`, each block then adds the external forces of its particles (gravity, damping,
-// the plate: ExternalForce) in the same pass, so that
-// store.f and store.t hold the total.
+// the plate: ExternalForce) in the same pass, so that store.f and store.t hold the total.
 void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& pairs,
                           const ExternalForce* external = nullptr);
