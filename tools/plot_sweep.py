@@ -60,22 +60,35 @@ def main():
     main_kn = num(table[0].get("kn")) if table else math.nan
     stiff = [r for r in table if not math.isnan(main_kn) and num(r.get("kn")) != main_kn]
     table = [r for r in table if r not in stiff]
-    flowing = [r for r in table if r["state"] in ("flowing", "unsteady")]
-    static = [r for r in table if r["state"] in ("stopped", "static")]
-    star = dict(marker="*", ms=14, ls="none", mfc="gold", mec="k")
+    flowing = [r for r in table if r["state"] == "flowing"]
+    # An unsteady row holds its last block, not an average: drawn apart, open.
+    unsteady = [r for r in table if r["state"] == "unsteady"]
+    rest = {state: [r for r in table if r["state"] == state] for state in ("stopped", "static")}
+    star = dict(marker="*", ms=14, ls="none", mfc="gold", mec="k", zorder=5)
     stiff_label = f"$k_n$ = {num(stiff[0]['kn']):.0e} mg/d" if stiff else ""
 
     fig, ax = plt.subplots(2, 1, figsize=(5, 6), sharex=True)
-    ax[0].errorbar(column(flowing, "theta"), column(flowing, "phi"), column(flowing, "phi_err"), fmt="o-")
-    ax[0].errorbar(column(static, "theta"), column(static, "phi"), column(static, "phi_err"), fmt="s", label="static")
+    ax[0].errorbar(column(flowing, "theta"), column(flowing, "phi"), column(flowing, "phi_err"),
+                   fmt="o-", c="C0", label="flowing")
+    if unsteady:
+        ax[0].plot(column(unsteady, "theta"), column(unsteady, "phi"), "o", mfc="none", c="C0",
+                   label="unsteady (last block)")
+    for (state, rs), marker, colour in zip(rest.items(), ("s", "D"), ("C1", "C2")):
+        if rs:
+            ax[0].errorbar(column(rs, "theta"), column(rs, "phi"), column(rs, "phi_err"),
+                           fmt=marker, c=colour, label=state)
     # KE as in the paper's Fig. 1: bulk-averaged, from each angle's analysis.
     kes = [bulk_ke(run, r) for r in flowing]
+    ax[1].errorbar(column(flowing, "theta"), [k[0] for k in kes], [k[1] for k in kes], fmt="o-",
+                   c="C0")
+    if unsteady:
+        ax[1].plot(column(unsteady, "theta"), [bulk_ke(run, r)[0] for r in unsteady], "o",
+                   mfc="none", c="C0")
     if stiff:
         ax[0].plot(column(stiff, "theta"), column(stiff, "phi"), label=stiff_label, **star)
         ax[1].plot(column(stiff, "theta"), [bulk_ke(run, r, stiff=True)[0] for r in stiff], **star)
     ax[0].set_ylabel(r"$\phi$")
-    ax[0].legend()
-    ax[1].errorbar(column(flowing, "theta"), [k[0] for k in kes], [k[1] for k in kes], fmt="o-")
+    ax[0].legend(fontsize=8)
     ax[1].set_yscale("log")
     ax[1].set_ylabel("bulk KE / mgd" if all(k[2] for k in kes) else "KE / mgd")
     ax[1].set_xlabel(r"$\theta$ (degrees)")
@@ -83,13 +96,19 @@ def main():
     fig.savefig(os.path.join(run, "fig1_phi_ke.png"), dpi=110)
 
     folders = angle_folders(run)
-    for name, fname, xcol, ycol, xlabel, ylabel, logy, inset in [
-        ("fig2_pf.png", "pf_linear.csv", "f", "P", "f", "P(f)", True, (0, 1.5)),
-        ("fig3_gr.png", "gr.csv", "r", "g", "r / d", "g(r)", False, (1.5, 2.2)),
-        ("fig5_pzeta.png", "pzeta.csv", "zeta", "P", r"$\zeta$", r"P($\zeta$)", True, None),
+    # The inset (its x window and place in axes fractions) and the legend go where the curves
+    # leave room.
+    for name, fname, xcol, ycol, xlabel, ylabel, logy, inset, box, where in [
+        ("fig2_pf.png", "pf_linear.csv", "f", "P", "f", "P(f)", True, (0, 1.5),
+         [0.55, 0.55, 0.4, 0.4], "lower left"),
+        ("fig3_gr.png", "gr.csv", "r", "g", "r / d", "g(r)", False, (1.5, 2.2),
+         [0.36, 0.4, 0.36, 0.5], "upper right"),
+        ("fig5_pzeta.png", "pzeta.csv", "zeta", "P", r"$\zeta$", r"P($\zeta$)", True, None, None,
+         "best"),
     ]:
         fig, a = plt.subplots(figsize=(5.5, 4))
-        sub = a.inset_axes([0.55, 0.55, 0.4, 0.4]) if inset else None
+        sub = a.inset_axes(box) if inset else None
+        in_window = []
         for theta, state, d in folders:
             path = os.path.join(d, fname)
             if not os.path.exists(path):
@@ -101,16 +120,26 @@ def main():
             xk = xcol if xcol in keys else keys[0]
             yk = ycol if ycol in keys else keys[1]
             x, y = column(t, xk), column(t, yk)
+            if logy:
+                # An empty bin has no logarithm: a gap, not a drop to the axis.
+                y = [v if v > 0 else math.nan for v in y]
             a.plot(x, y, label=f"{theta:g}° {state}")
             if sub is not None:
                 sub.plot(x, y)
+                in_window += [v for u, v in zip(x, y)
+                              if inset[0] <= u <= inset[1] and math.isfinite(v)]
         if logy:
             a.set_yscale("log")
         if sub is not None:
             sub.set_xlim(*inset)
+            if in_window:
+                # Scaled to the window, or g(r)'s contact peak flattens the second one.
+                lo, hi = min(in_window), max(in_window)
+                pad = 0.05 * (hi - lo or 1.0)
+                sub.set_ylim(lo - pad, hi + pad)
         a.set_xlabel(xlabel)
         a.set_ylabel(ylabel)
-        a.legend(fontsize=7)
+        a.legend(fontsize=7, loc=where)
         fig.tight_layout()
         fig.savefig(os.path.join(run, name), dpi=110)
 
@@ -118,8 +147,8 @@ def main():
     th = column(table, "theta")
     a.errorbar(th, column(table, "z_c"), column(table, "z_c_err"), fmt="D", label="$z_c$")
     a.errorbar(th, column(table, "s_c"), column(table, "s_c_err"), fmt="o", label="$s_c$")
-    a.axhline(4, ls=":", c="k")
-    a.axhline(6, ls="--", c="k")
+    a.axhline(4, ls=":", c="k", label="isostatic $z_c$ = 4")
+    a.axhline(6, ls="--", c="k", label="isostatic $s_c$ = 6")
     a.set_xlabel(r"$\theta$ (degrees)")
     b = a.twinx()
     b.errorbar(th, column(table, "n_c"), column(table, "n_c_err"), fmt="s", c="C3", label="$n_c$")
@@ -129,7 +158,11 @@ def main():
         a.plot(st, column(stiff, "s_c"), **star)
         b.plot(st, column(stiff, "n_c"), **star)
     b.set_ylabel("$n_c$")
-    a.legend(loc="upper left")
+    # One legend for both axes, in the gap between the flowing angles and the pile at 0 deg.
+    handles = [h for ax_ in (a, b) for h in ax_.get_legend_handles_labels()[0]]
+    # On the twin axes, which are drawn over the first.
+    b.legend(handles, [h.get_label() for h in handles], loc="center", bbox_to_anchor=(0.36, 0.45),
+             fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(run, "fig4_zc_nc_sc.png"), dpi=110)
 
