@@ -122,8 +122,8 @@ std::string TiltProtocol::waitNote() const {
   if (series_.blocks() < sp.blocks)
     return fmt::format("block {} of the {} fitted", series_.blocks() + 1, sp.blocks);
   const StationarityVerdict v = series_.verdict();
-  return fmt::format("drift over the average at {:g} sigma, fitted over {} blocks: KE {:.1f}% of "
-                     "{:.3g}% allowed, phi {:.4f} of {:.4f}",
+  return fmt::format("drift over the average at {:g} sigma, fitted over {} blocks: KE {:.1f}% "
+                     "({:.3g}% allowed), phi {:.4f} ({:.4f} allowed)",
                      sp.sigmas, v.window, 100 * v.keBound, 100 * sp.keDrift, v.phiBound,
                      sp.phiDrift);
 }
