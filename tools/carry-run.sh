@@ -106,8 +106,9 @@ save() {
   mkdir -p "$tmp"
   tar -C "$dir" "${excludes[@]}" -cf - . | tar -C "$tmp" -xf -
   # Checkpoints and thermo tables are stored gzipped (2.5 MB -> 1.3 MB and 1.9 MB -> 0.7 MB at
-  # N = 8000), so a carried run stays small.
-  find "$tmp" \( -name '*.chk' -o -name 'thermo.csv' \) -exec gzip -9 {} +
+  # N = 8000), so a carried run stays small; without name or time stamp (-n), so that a file
+  # that did not change carries to the same bytes and git stores nothing new for it.
+  find "$tmp" \( -name '*.chk' -o -name 'thermo.csv' \) -exec gzip -9 -n {} +
   local big splits=()
   while IFS= read -r -d '' big; do
     # Three-digit suffixes: up to 1000 parts, 1 GB at the default part size.
