@@ -143,7 +143,7 @@ def main():
         fig.tight_layout()
         fig.savefig(os.path.join(run, name), dpi=110)
 
-    fig, a = plt.subplots(figsize=(5.5, 4))
+    fig, a = plt.subplots(figsize=(5.5, 4.6))
     th = column(table, "theta")
     a.errorbar(th, column(table, "z_c"), column(table, "z_c_err"), fmt="D", label="$z_c$")
     a.errorbar(th, column(table, "s_c"), column(table, "s_c_err"), fmt="o", label="$s_c$")
@@ -158,11 +158,10 @@ def main():
         a.plot(st, column(stiff, "s_c"), **star)
         b.plot(st, column(stiff, "n_c"), **star)
     b.set_ylabel("$n_c$")
-    # One legend for both axes, in the gap between the flowing angles and the pile at 0 deg.
+    # One legend for both axes, above them: inside, some sweep's points would fall under it.
     handles = [h for ax_ in (a, b) for h in ax_.get_legend_handles_labels()[0]]
-    # On the twin axes, which are drawn over the first.
-    b.legend(handles, [h.get_label() for h in handles], loc="center", bbox_to_anchor=(0.36, 0.45),
-             fontsize=9)
+    b.legend(handles, [h.get_label() for h in handles], loc="lower center",
+             bbox_to_anchor=(0.5, 1.02), ncol=3, fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(run, "fig4_zc_nc_sc.png"), dpi=110)
 
