@@ -306,6 +306,30 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   EXPECT_FALSE(fs::exists(carry / "dump.lammpstrj"));
   EXPECT_FALSE(fs::exists(carry / "dump.contacts"));
 
+  // Saved again with the same contents but new time stamps (as after a restore in another
+  // session), every file carries to the same bytes, so git stores nothing new for what did not
+  // change: the gzipped files hold no name or time stamp.
+  const fs::path retouched = scratch("carryretouched"), again = scratch("carryagain");
+  fs::copy(cut, retouched, fs::copy_options::recursive);
+  ASSERT_EQ(sh("find " + retouched.string() + " -type f -exec touch -d 2001-02-03 {} +"), 0);
+  ASSERT_EQ(sh(tool + "save " + retouched.string() + " " + again.string()), 0) << slurp(log);
+  std::size_t compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(carry)) {
+    const auto rel = fs::relative(e.path(), carry);
+    if (!e.is_regular_file() || rel == "CARRIED") {
+      continue;
+    }
+    ASSERT_TRUE(fs::exists(again / rel)) << rel;
+    EXPECT_EQ(slurp(again / rel), slurp(e.path())) << rel << " differs when carried again";
+    ++compared;
+  }
+  EXPECT_GE(compared, 3u) << "checkpoint, thermo table and config at least";
+  std::size_t againFiles = 0;
+  for (const auto& e : fs::recursive_directory_iterator(again)) {
+    againFiles += e.is_regular_file() ? 1 : 0;
+  }
+  EXPECT_EQ(againFiles, compared + 1) << "the same files, and CARRIED";
+
   // A damaged archive: the restore fails and leaves no half-restored folder.
   const fs::path damaged = scratch("carrydamaged");
   fs::copy(carry, damaged, fs::copy_options::recursive);
