@@ -71,11 +71,16 @@ TEST(Stationarity, ASmallTrendInNoiseTooLargeToBoundItIsNotSteady) {
   const StationarityVerdict v = noisy.verdict();
   EXPECT_NEAR(v.keTrend, 0.02 / mean, 1e-12);
   EXPECT_NEAR(v.keBound, (0.001 + 2.0 * error) * 20.0 / mean, 1e-12);
+  EXPECT_NEAR(v.keScatter, 2.0 * error * 20.0 / mean, 1e-12);
+  EXPECT_GT(v.keScatter, 0.05) << "the scatter alone is above the allowance";
+  EXPECT_NEAR(v.phiScatter, 0.0, 1e-12) << "phi does not scatter";
   EXPECT_FALSE(v.steady);
   StationarityTest quiet; // the same trend with a tenth of the noise is shown to be small
   for (int k = 0; k < 10; ++k)
     quiet.add(1.0 + 0.001 * k + 0.1 * e * pattern[k], 0.58);
   EXPECT_TRUE(quiet.verdict().steady);
+  EXPECT_NEAR(quiet.verdict().keScatter, 0.1 * 2.0 * error * 20.0 / (1.0 + 0.0045 + 0.02 * e),
+              1e-12);
 }
 
 namespace {

@@ -89,6 +89,8 @@ StationarityVerdict StationarityTest::over(std::size_t n, bool& drifting) const 
   v.keBound = (std::fabs(tk.slope) + p_.sigmas * tk.slopeError) * scale;
   v.phiTrend = tp.slope * h;
   v.phiBound = (std::fabs(tp.slope) + p_.sigmas * tp.slopeError) * h;
+  v.keScatter = p_.sigmas * tk.slopeError * scale;
+  v.phiScatter = p_.sigmas * tp.slopeError * h;
   v.steady = mean > 0 && v.keBound < p_.keDrift && v.phiBound < p_.phiDrift;
   drifting = (std::fabs(tk.slope) - p_.sigmas * tk.slopeError) * scale > p_.keDrift ||
              (std::fabs(tp.slope) - p_.sigmas * tp.slopeError) * h > p_.phiDrift;

@@ -26,6 +26,9 @@ struct StationarityVerdict {
   double phiTrend = 0; // change of phi over the horizon by the fitted slope
   double keBound = 0;  // |keTrend| plus sigmas standard errors: what is held against keDrift
   double phiBound = 0; // the same for phi against phiDrift
+  // The part of each bound that is the slope's error alone (sigmas of it): at or above the
+  // allowance, the blocks scatter too much for this fit to pass even a flow with no trend.
+  double keScatter = 0, phiScatter = 0;
   std::size_t window = 0; // the blocks fitted: the passing fit, else the one nearest to passing
 };
 

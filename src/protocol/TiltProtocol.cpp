@@ -122,10 +122,17 @@ std::string TiltProtocol::waitNote() const {
   if (series_.blocks() < sp.blocks)
     return fmt::format("block {} of the {} fitted", series_.blocks() + 1, sp.blocks);
   const StationarityVerdict v = series_.verdict();
-  return fmt::format("drift over the average at {:g} sigma, fitted over {} blocks: KE {:.1f}% "
-                     "({:.3g}% allowed), phi {:.4f} ({:.4f} allowed)",
-                     sp.sigmas, v.window, 100 * v.keBound, 100 * sp.keDrift, v.phiBound,
-                     sp.phiDrift);
+  const std::string note = fmt::format(
+      "drift over the average at {:g} sigma, fitted over {} blocks: KE {:.1f}% ({:.3g}% allowed), "
+      "phi {:.4f} ({:.4f} allowed)",
+      sp.sigmas, v.window, 100 * v.keBound, 100 * sp.keDrift, v.phiBound, sp.phiDrift);
+  // Said, because such a wait may pass only by luck or run to steady_max_wait.
+  if (v.keScatter >= sp.keDrift || v.phiScatter >= sp.phiDrift)
+    return note +
+           fmt::format("; the scatter alone gives KE {:.1f}%, phi {:.4f}{}", 100 * v.keScatter,
+                       v.phiScatter,
+                       sp.maxBlocks > sp.blocks ? "" : " (steady_max_blocks widens the fit)");
+  return note;
 }
 
 void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom) {
