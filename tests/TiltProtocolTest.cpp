@@ -81,6 +81,16 @@ TEST(Stationarity, ASmallTrendInNoiseTooLargeToBoundItIsNotSteady) {
   EXPECT_TRUE(quiet.verdict().steady);
   EXPECT_NEAR(quiet.verdict().keScatter, 0.1 * 2.0 * error * 20.0 / (1.0 + 0.0045 + 0.02 * e),
               1e-12);
+  // The same pattern in phi, 0.001 high, with KE flat: phi's scatter alone projects to
+  // 2 * 20 * sqrt(9.6e-6 / 8 / 82.5) = 0.0048 over the average, above the 0.003 allowed.
+  StationarityTest packing;
+  for (int k = 0; k < 10; ++k)
+    packing.add(1.0, 0.58 + 0.001 * pattern[k]);
+  const StationarityVerdict p = packing.verdict();
+  EXPECT_NEAR(p.phiScatter, 2.0 * 20.0 * std::sqrt(9.6e-6 / 8.0 / 82.5), 1e-12);
+  EXPECT_NEAR(p.phiBound, p.phiScatter, 1e-12) << "the pattern leaves phi's slope at 0";
+  EXPECT_NEAR(p.keScatter, 0.0, 1e-12) << "KE does not scatter";
+  EXPECT_FALSE(p.steady);
 }
 
 namespace {
