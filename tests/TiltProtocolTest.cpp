@@ -299,6 +299,34 @@ void expectResumedLikeWhole(const TiltProtocolParams& p, int killAt, const Simul
 }
 } // namespace
 
+TEST(TiltProtocol, SaysWhyThereIsNoAngleOfRepose) {
+  const auto row = [](double theta, AngleState state) {
+    AngleResult r;
+    r.thetaDeg = theta;
+    r.state = state;
+    return r;
+  };
+  const auto summaryOf = [&](std::vector<AngleResult> rows) {
+    TiltProtocol protocol(quickParams(), BulkRegion{1.0, 1.0});
+    protocol.startAt(rows.size(), std::move(rows));
+    return protocol.reposeSummary();
+  };
+  // An unsteady angle still moved, so it bounds theta_r from above; the static row does not.
+  EXPECT_EQ(summaryOf({row(26, AngleState::Flowing), row(20, AngleState::Unsteady),
+                       row(19, AngleState::Stopped), row(0, AngleState::Static)}),
+            "angle of repose between 19 and 20 deg: moving (never steady) at 20 deg, stopped at "
+            "19 deg");
+  EXPECT_EQ(summaryOf({row(24, AngleState::Flowing), row(8, AngleState::Stopped)}),
+            "angle of repose between 8 and 24 deg: flowing at 24 deg, stopped at 8 deg");
+  // Before, these printed "stopped at nan deg" and "flowing at nan deg".
+  EXPECT_EQ(summaryOf({row(26, AngleState::Flowing), row(25, AngleState::Flowing)}),
+            "no angle of repose: the flow never stopped down to sweep_min_angle (5 deg), last "
+            "flowing at 25 deg; no static pile was made");
+  EXPECT_EQ(summaryOf({row(26, AngleState::Stopped), row(0, AngleState::Static)}),
+            "no angle of repose: the pile had stopped already at the first angle, 26 deg; "
+            "theta_r is above it");
+}
+
 TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
   Simulation whole(test::densePile().params(), test::densePile().particles());
   RecordingHost plain;

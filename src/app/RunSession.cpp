@@ -368,6 +368,7 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
   if (protocol) {
     js["theta_r_last_flowing_deg"] = protocol->lastFlowing();
     js["theta_r_first_stopped_deg"] = protocol->firstStopped();
+    js["theta_r_summary"] = protocol->reposeSummary();
     js["angles"] = nlohmann::json::array();
     for (const auto& r : rows_)
       js["angles"].push_back(rowJson(r));
@@ -389,10 +390,13 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
       "{} contacts, {} neighbour rebuilds; outputs in {}\n",
       sim.time(), sim.stepCount(), speed, obs.keTrans, obs.keRot, obs.phiBulk, obs.meanVx,
       obs.surface - obs.bedTop, obs.contacts, sim.rebuildCount(), dir_);
-  if (protocol)
-    std::cout << fmt::format("angle of repose: flowing at {:g} deg, stopped at {:g} deg; table in "
-                             "{}/sweep.csv\n",
-                             protocol->lastFlowing(), protocol->firstStopped(), dir_);
+  if (protocol) {
+    const std::string repose = protocol->reposeSummary();
+    std::cout << fmt::format("{}; table in {}/sweep.csv\n", repose, dir_);
+    // Said even when quiet, as an unsteady angle is: the study has no theta_r and no static pile.
+    if (std::isnan(protocol->lastFlowing()) || std::isnan(protocol->firstStopped()))
+      std::cerr << "chute: warning: " << repose << "\n";
+  }
 
   bool analysed = false;
   if (inRun_ && start_ == Start::Fresh) {

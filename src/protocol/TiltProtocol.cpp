@@ -117,6 +117,36 @@ double TiltProtocol::firstStopped() const {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+std::string TiltProtocol::reposeSummary() const {
+  const AngleResult* moving = nullptr; // the last angle that did not stop
+  const AngleResult* stopped = nullptr;
+  for (const auto& r : results_) {
+    if (r.state == AngleState::Flowing || r.state == AngleState::Unsteady)
+      moving = &r;
+    if (r.state == AngleState::Stopped && !stopped)
+      stopped = &r;
+  }
+  // An unsteady angle brackets theta_r as well as a steady one: its flow had not stopped.
+  const auto movingText = [&] {
+    return fmt::format("{} at {:g} deg", moving->state == AngleState::Unsteady
+                                             ? "moving (never steady)"
+                                             : "flowing",
+                       moving->thetaDeg);
+  };
+  if (moving && stopped)
+    return fmt::format("angle of repose between {:g} and {:g} deg: {}, stopped at {:g} deg",
+                       stopped->thetaDeg, moving->thetaDeg, movingText(), stopped->thetaDeg);
+  if (moving)
+    return fmt::format("no angle of repose: the flow never stopped down to sweep_min_angle "
+                       "({:g} deg), last {}; no static pile was made",
+                       p_.minAngle, movingText());
+  if (stopped)
+    return fmt::format("no angle of repose: the pile had stopped already at the first angle, "
+                       "{:g} deg; theta_r is above it",
+                       stopped->thetaDeg);
+  return "no angle of repose: no angle was measured";
+}
+
 std::string TiltProtocol::waitNote() const {
   const StationarityParams& sp = p_.stationarity;
   if (series_.blocks() < sp.blocks)

@@ -108,6 +108,9 @@ public:
   // theta_r bracketed by the last flowing and the first stopped angle; NaN when not found.
   double lastFlowing() const;
   double firstStopped() const;
+  // The run summary's line on theta_r: the bracket, or why there is none (the flow never stopped
+  // above sweep_min_angle, or had stopped already at the first angle).
+  std::string reposeSummary() const;
 
 private:
   enum class Stage { Wait, Average, Relax, TiltToZero, Done };
