@@ -53,18 +53,22 @@ TEST(QuickSweep, RunsEveryStageDrawsTheFiguresAndComparesWithThePaper) {
                           (out.string() + ".log") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out.string() + ".log");
   const std::string log = slurp(out.string() + ".log");
-  EXPECT_EQ(log.find("warning"), std::string::npos) << "every pile relaxes in time: " << log;
+  // An unsteady angle is warned of too, and tolerated below; a pile that did not relax is not.
+  EXPECT_EQ(log.find("did not relax"), std::string::npos) << "every pile relaxes in time: " << log;
 
   // 24 and 22 deg flow, 10 deg stops, the pile at rest at 0, then the stiff point at 22.
   const auto rows = sweepRows(out / "sweep.csv");
   ASSERT_EQ(rows.size(), 5u) << slurp(out / "sweep.csv");
   const char* states[] = {"flowing", "flowing", "stopped", "static", "flowing"};
-  const double angles[] = {24, 22, 10, 0, 22};
+  // The stiff point is at the lowest listed angle that flowed steadily.
+  const double stiffAt = rows.size() > 1 && rows[1].at("state") == "unsteady" ? 24 : 22;
+  const double angles[] = {24, 22, 10, 0, stiffAt};
   for (std::size_t k = 0; k < rows.size(); ++k) {
     SCOPED_TRACE(k);
     EXPECT_EQ(num(rows[k], "theta"), angles[k]);
     const std::string state = rows[k].at("state");
-    // A flow not steady within the quick wait is still averaged as a row: the stage ran.
+    // A flow not steady within the quick wait ends as an unsteady row (its last block, no
+    // average): the stage ran.
     EXPECT_TRUE(state == states[k] || (std::string(states[k]) == "flowing" && state == "unsteady"))
         << state;
   }
