@@ -195,9 +195,15 @@ public:
 
   struct Killed {};
 
+  // Each change of stage or of the global damping it was stepped with.
+  std::vector<std::pair<std::string, double>> damping;
+
   void advance(Simulation& sim, std::int64_t steps, const std::string& stage) override {
     if (stages.empty() || stages.back() != stage)
       stages.push_back(stage);
+    const std::pair<std::string, double> now{stage, sim.params().globalDamping};
+    if (damping.empty() || damping.back() != now)
+      damping.push_back(now);
     sim.run(steps);
   }
   int discards = 0;
@@ -267,6 +273,20 @@ TEST(TiltProtocol, RunsEveryStageAndBracketsTheAngleOfRepose) {
   EXPECT_EQ(protocol.firstStopped(), 8.0);
   EXPECT_GT(host.samples, 2);
   EXPECT_EQ(sim.params().thetaDeg, 0.0);
+  // Paper, footnote 5: no extra damping while the pile flows (waits and averages, 8 degrees'
+  // wait included), the stop damping from the moment the flow stopped, through the relaxation
+  // and the static pile.
+  bool stopped = false;
+  for (const auto& [stage, gamma] : host.damping) {
+    SCOPED_TRACE(stage);
+    const bool flowing = stage.rfind("waiting", 0) == 0 || stage.rfind("averaging", 0) == 0;
+    EXPECT_TRUE(flowing || stage.rfind("relaxing", 0) == 0 || stage.rfind("measuring", 0) == 0);
+    stopped = stopped || !flowing;
+    EXPECT_EQ(gamma, stopped ? quickParams().stopDamping : 0.0);
+    EXPECT_FALSE(stopped && flowing) << "a flowing stage after the stop";
+  }
+  EXPECT_TRUE(stopped);
+  EXPECT_EQ(host.damping.front().first.rfind("waiting for steady flow at 24 deg", 0), 0u);
 }
 
 namespace {
