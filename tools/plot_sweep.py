@@ -3,7 +3,10 @@
 P(f) with its small-force inset (fig2), g(r) with the second-peak inset (fig3), n_c, z_c, s_c
 against theta with the isostatic values (fig4) and P(zeta) (fig5), as RUN_DIR/fig*.png.
 The stiff point (the sweep.csv row whose kn differs from the sweep's, paper Fig. 4 "*") is drawn
-as a star in fig1 and fig4. Folders of branches still running are left out."""
+as a star in fig1 and fig4. As in the paper, the static pile (theta taken down to 0 from the
+stopped state) is not a point at theta = 0 but a dashed arrow at the edge of fig1 and fig4, so
+that the axis spans the angles measured on the incline. Folders of branches still running are
+left out."""
 import csv
 import glob
 import math
@@ -48,6 +51,27 @@ def curve(ax, path, x, y, label, **kw):
     return True
 
 
+def static_arrow(ax, value, colour, side="left"):
+    """The paper's dashed arrow: the static pile's value at the edge of the axes."""
+    if not math.isfinite(value):
+        return
+    edge, tail = (0.0, 0.1) if side == "left" else (1.0, 0.9)
+    ax.annotate("", xy=(edge, value), xycoords=("axes fraction", "data"), xytext=(tail, value),
+                textcoords=("axes fraction", "data"), annotation_clip=False,
+                arrowprops=dict(arrowstyle="->", linestyle="--", color=colour, lw=1.5))
+    # Kept clear of the frame, where an arrow would hide in the axis line.
+    lo, hi = ax.get_ylim()
+    pad = 0.05 * (hi - lo)
+    ax.set_ylim(min(lo, value - pad), max(hi, value + pad))
+
+
+def incline_range(ax, thetas):
+    """The x axis over the angles measured on the incline, with a degree to spare."""
+    finite = [t for t in thetas if math.isfinite(t)]
+    if finite:
+        ax.set_xlim(min(finite) - 1, max(finite) + 1)
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: plot_sweep.py RUN_DIR")
@@ -63,7 +87,9 @@ def main():
     flowing = [r for r in table if r["state"] == "flowing"]
     # An unsteady row holds its last block, not an average: drawn apart, open.
     unsteady = [r for r in table if r["state"] == "unsteady"]
-    rest = {state: [r for r in table if r["state"] == state] for state in ("stopped", "static")}
+    stopped = [r for r in table if r["state"] == "stopped"]
+    static = [r for r in table if r["state"] == "static"]
+    incline = [r for r in table if r["state"] != "static"] + stiff
     star = dict(marker="*", ms=14, ls="none", mfc="gold", mec="k", zorder=5)
     stiff_label = f"$k_n$ = {num(stiff[0]['kn']):.0e} mg/d" if stiff else ""
 
@@ -73,10 +99,9 @@ def main():
     if unsteady:
         ax[0].plot(column(unsteady, "theta"), column(unsteady, "phi"), "o", mfc="none", c="C0",
                    label="unsteady (last block)")
-    for (state, rs), marker, colour in zip(rest.items(), ("s", "D"), ("C1", "C2")):
-        if rs:
-            ax[0].errorbar(column(rs, "theta"), column(rs, "phi"), column(rs, "phi_err"),
-                           fmt=marker, c=colour, label=state)
+    if stopped:
+        ax[0].errorbar(column(stopped, "theta"), column(stopped, "phi"), column(stopped, "phi_err"),
+                       fmt="s", c="C1", label="stopped")
     # KE as in the paper's Fig. 1: bulk-averaged, from each angle's analysis.
     kes = [bulk_ke(run, r) for r in flowing]
     ax[1].errorbar(column(flowing, "theta"), [k[0] for k in kes], [k[1] for k in kes], fmt="o-",
@@ -87,6 +112,11 @@ def main():
     if stiff:
         ax[0].plot(column(stiff, "theta"), column(stiff, "phi"), label=stiff_label, **star)
         ax[1].plot(column(stiff, "theta"), [bulk_ke(run, r, stiff=True)[0] for r in stiff], **star)
+    incline_range(ax[0], column(incline, "theta"))
+    for r in static:
+        static_arrow(ax[0], num(r["phi"]), "C2")
+    if static:
+        ax[0].plot([], [], ls="--", c="C2", label=r"static, $\theta$ taken to 0")
     ax[0].set_ylabel(r"$\phi$")
     ax[0].legend(fontsize=8)
     ax[1].set_yscale("log")
@@ -144,20 +174,33 @@ def main():
         fig.savefig(os.path.join(run, name), dpi=110)
 
     fig, a = plt.subplots(figsize=(5.5, 4.6))
-    th = column(table, "theta")
-    a.errorbar(th, column(table, "z_c"), column(table, "z_c_err"), fmt="D", label="$z_c$")
-    a.errorbar(th, column(table, "s_c"), column(table, "s_c_err"), fmt="o", label="$s_c$")
-    a.axhline(4, ls=":", c="k", label="isostatic $z_c$ = 4")
-    a.axhline(6, ls="--", c="k", label="isostatic $s_c$ = 6")
+    measured = [r for r in table if r["state"] != "static"]
+    th = column(measured, "theta")
+    a.errorbar(th, column(measured, "z_c"), column(measured, "z_c_err"), fmt="D", c="C0",
+               label="$z_c$")
+    a.errorbar(th, column(measured, "s_c"), column(measured, "s_c_err"), fmt="o", c="C1",
+               label="$s_c$")
+    # Solid for the isostatic values, dashed for the static pile, as the paper's arrows are.
+    a.axhline(4, ls="-", lw=0.8, c="C0", label="isostatic $z_c$ = 4")
+    a.axhline(6, ls="-", lw=0.8, c="C1", label="isostatic $s_c$ = 6")
     a.set_xlabel(r"$\theta$ (degrees)")
     b = a.twinx()
-    b.errorbar(th, column(table, "n_c"), column(table, "n_c_err"), fmt="s", c="C3", label="$n_c$")
+    b.errorbar(th, column(measured, "n_c"), column(measured, "n_c_err"), fmt="s", c="C3",
+               label="$n_c$")
     if stiff:
         st = column(stiff, "theta")
         a.plot(st, column(stiff, "z_c"), label=f"* {stiff_label}", **star)
         a.plot(st, column(stiff, "s_c"), **star)
         b.plot(st, column(stiff, "n_c"), **star)
     b.set_ylabel("$n_c$")
+    incline_range(a, column(incline, "theta"))
+    # z_c and s_c of the static pile at the left edge, n_c at the right (its own axis).
+    for r in static:
+        static_arrow(a, num(r["z_c"]), "C0")
+        static_arrow(a, num(r["s_c"]), "C1")
+        static_arrow(b, num(r["n_c"]), "C3", side="right")
+    if static:
+        a.plot([], [], ls="--", c="0.4", label=r"static, $\theta$ taken to 0")
     # One legend for both axes, above them: inside, some sweep's points would fall under it.
     handles = [h for ax_ in (a, b) for h in ax_.get_legend_handles_labels()[0]]
     b.legend(handles, [h.get_label() for h in handles], loc="lower center",
