@@ -347,6 +347,39 @@ TEST(TiltProtocol, SaysWhyThereIsNoAngleOfRepose) {
             "theta_r is above it");
 }
 
+TEST(TiltProtocol, WarnsOfRowsThatAreNotWhatTheTableSays) {
+  const TiltProtocolParams p = quickParams(); // rest_ke 1e-6, max_relax 15
+  AngleResult r;
+  r.thetaDeg = 19;
+  r.state = AngleState::Stopped;
+  r.configurations = 5;
+  r.ke = 5e-7;
+  EXPECT_TRUE(rowWarnings(r, p).empty()) << "relaxed, and its configurations at rest";
+  // The full run's 19 deg pile: below rest_ke when relaxed, 1.5e-6 over its configurations.
+  r.ke = 1.5e-6;
+  ASSERT_EQ(rowWarnings(r, p).size(), 1u);
+  EXPECT_EQ(rowWarnings(r, p)[0],
+            "the pile at 19 deg relaxed below rest_ke (1e-06 m g d), but its 5 configurations, "
+            "measured after, average KE 1.5e-06 m g d per sphere: something in it still moves");
+  r.relaxed = false; // said once, as the relaxation's failure
+  ASSERT_EQ(rowWarnings(r, p).size(), 1u);
+  EXPECT_EQ(rowWarnings(r, p)[0].rfind("the pile at 19 deg did not relax below rest_ke (1e-06 m g "
+                                       "d) within max_relax (15 tau)",
+                                       0),
+            0u);
+  r.state = AngleState::Flowing; // a flow's KE is far above rest_ke, and that is no warning
+  r.relaxed = true;
+  r.ke = 6.4;
+  EXPECT_TRUE(rowWarnings(r, p).empty());
+  r.state = AngleState::Unsteady;
+  r.tSteady = 2000;
+  ASSERT_EQ(rowWarnings(r, p).size(), 1u);
+  EXPECT_EQ(rowWarnings(r, p)[0].rfind("the flow at 19 deg never became steady within "
+                                       "steady_max_wait (2000 tau waited)",
+                                       0),
+            0u);
+}
+
 TEST(TiltProtocol, AKilledProtocolResumesIntoTheSameStateBitForBit) {
   Simulation whole(test::densePile().params(), test::densePile().particles());
   RecordingHost plain;

@@ -237,17 +237,9 @@ void RunSession::angleDone(const AngleResult& r) {
                                                "and phi by {:+.4f}",
                                                100 * r.keDrift, r.phiDrift)
                                  : std::string());
-  // Said even when quiet: the table's row is then the last block, not a steady average.
-  if (r.state == AngleState::Unsteady)
-    std::cerr << fmt::format("chute: warning: the flow at {:g} deg never became steady within "
-                             "steady_max_wait ({:g} tau waited); its row holds the last block's "
-                             "KE and phi, not an average\n",
-                             r.thetaDeg, r.tSteady);
-  if (!r.relaxed)
-    std::cerr << fmt::format("chute: warning: the pile at {:g} deg did not relax below rest_ke "
-                             "({:g} m g d) within max_relax ({:g} tau); its row is measured all "
-                             "the same\n",
-                             r.thetaDeg, settings_.real("rest_ke"), settings_.real("max_relax"));
+  // Said even when quiet: the row is then not what the table's other rows are.
+  for (const std::string& w : rowWarnings(r, cfg_.protocol))
+    std::cerr << "chute: warning: " << w << "\n";
 }
 
 void RunSession::angleEnded(const Simulation& sim, const AngleResult& r, std::size_t angleIndex) {

@@ -147,6 +147,26 @@ std::string TiltProtocol::reposeSummary() const {
   return "no angle of repose: no angle was measured";
 }
 
+std::vector<std::string> rowWarnings(const AngleResult& r, const TiltProtocolParams& p) {
+  std::vector<std::string> out;
+  if (r.state == AngleState::Unsteady)
+    out.push_back(fmt::format("the flow at {:g} deg never became steady within steady_max_wait "
+                              "({:g} tau waited); its row holds the last block's KE and phi, not "
+                              "an average",
+                              r.thetaDeg, r.tSteady));
+  const bool pile = r.state == AngleState::Stopped || r.state == AngleState::Static;
+  if (pile && !r.relaxed)
+    out.push_back(fmt::format("the pile at {:g} deg did not relax below rest_ke ({:g} m g d) "
+                              "within max_relax ({:g} tau); its row is measured all the same",
+                              r.thetaDeg, p.restKE, p.maxRelax));
+  else if (pile && r.ke >= p.restKE)
+    out.push_back(fmt::format("the pile at {:g} deg relaxed below rest_ke ({:g} m g d), but its "
+                              "{} configurations, measured after, average KE {:.3g} m g d per "
+                              "sphere: something in it still moves",
+                              r.thetaDeg, p.restKE, r.configurations, r.ke));
+  return out;
+}
+
 std::string TiltProtocol::waitNote() const {
   const StationarityParams& sp = p_.stationarity;
   if (series_.blocks() < sp.blocks)

@@ -59,6 +59,11 @@ struct AngleResult {
   double phiDrift = std::numeric_limits<double>::quiet_NaN();
 };
 
+// What a row's reader must be told (each one line, without the "chute: warning: " prefix): an
+// angle that never became steady, a pile that did not relax below rest_ke within max_relax, or
+// one that did but whose configurations, measured after, average above it.
+std::vector<std::string> rowWarnings(const AngleResult& r, const TiltProtocolParams& p);
+
 // What the protocol needs from the program that runs it: stepping with output and progress,
 // analysis samples, checkpoints, and the table rows as they complete.
 class ProtocolHost {
