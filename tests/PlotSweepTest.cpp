@@ -49,7 +49,9 @@ def facts(ax):
 json.dump({name: [facts(ax) for ax in fig.axes] for name, fig in saved.items()}, open(out, "w"))
 )";
 
-bool near(double a, double b) { return std::fabs(a - b) < 1e-9; }
+bool near(double a, double b) {
+  return std::fabs(a - b) < 1e-9;
+}
 
 // Whether `arrows` holds a dashed arrow at edge x (axes fraction) pointing at value y.
 bool hasDashedArrow(const nlohmann::json& arrows, double x, double y) {
@@ -72,8 +74,9 @@ TEST(PlotSweep, FiguresMarkTheStaticPileTheIsostaticValuesAndTheInsetsAsThePaper
         "0,static,630,8e-9,4e-10,0.5945,1e-5,5,4.9,0,0.002,0,7.4,0,200000,nan,nan\n"
         "21,flowing,300,5,0.1,0.585,0.001,1000,3.6,0.01,0.3,0.001,4.8,0.01,20000000,nan,nan\n");
   for (const char* folder : {"angle_21.00_flowing", "angle_19.00_stopped", "angle_00.00_static"}) {
-    write(run / folder / "pf_linear.csv", "# P(f)\nf_lo,f_hi,f,P,P_err\n0,1,0.5,0.9,0\n1,2,1.5,0.3,0\n"
-                                          "2,3,2.5,0.05,0\n");
+    write(run / folder / "pf_linear.csv",
+          "# P(f)\nf_lo,f_hi,f,P,P_err\n0,1,0.5,0.9,0\n1,2,1.5,0.3,0\n"
+          "2,3,2.5,0.05,0\n");
     write(run / folder / "gr.csv", "# g(r)\nr_lo,r_hi,r,g,g_err\n0.9,1.1,1,5,0\n1.1,1.9,1.5,0.8,0\n"
                                    "1.9,2.1,2,1.3,0\n2.1,3,2.5,1,0\n");
     write(run / folder / "pzeta.csv", "# P(zeta)\nzeta_lo,zeta_hi,zeta,P,P_err\n0,0.5,0.25,1.5,0\n"

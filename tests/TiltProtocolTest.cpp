@@ -329,7 +329,9 @@ TEST(TiltProtocol, SaysWhyThereIsNoAngleOfRepose) {
   const auto summaryOf = [&](std::vector<AngleResult> rows) {
     TiltProtocol protocol(quickParams(), BulkRegion{1.0, 1.0});
     protocol.startAt(rows.size(), std::move(rows));
-    return protocol.reposeSummary();
+    const TiltProtocol::Repose r = protocol.reposeSummary();
+    EXPECT_EQ(r.bracketed, r.text.rfind("angle of repose between", 0) == 0) << r.text;
+    return r.text;
   };
   // An unsteady angle still moved, so it bounds theta_r from above; the static row does not.
   EXPECT_EQ(summaryOf({row(26, AngleState::Flowing), row(20, AngleState::Unsteady),
@@ -342,6 +344,9 @@ TEST(TiltProtocol, SaysWhyThereIsNoAngleOfRepose) {
   EXPECT_EQ(summaryOf({row(26, AngleState::Flowing), row(25, AngleState::Flowing)}),
             "no angle of repose: the flow never stopped down to sweep_min_angle (5 deg), last "
             "flowing at 25 deg; no static pile was made");
+  EXPECT_EQ(summaryOf({row(25, AngleState::Flowing), row(23, AngleState::Stopped),
+                       row(22, AngleState::Flowing), row(0, AngleState::Static)}),
+            "no single angle of repose: stopped at 23 deg but flowing at 22 deg below it");
   EXPECT_EQ(summaryOf({row(26, AngleState::Stopped), row(0, AngleState::Static)}),
             "no angle of repose: the pile had stopped already at the first angle, 26 deg; "
             "theta_r is above it");

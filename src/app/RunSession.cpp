@@ -360,7 +360,7 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
   if (protocol) {
     js["theta_r_last_flowing_deg"] = protocol->lastFlowing();
     js["theta_r_first_stopped_deg"] = protocol->firstStopped();
-    js["theta_r_summary"] = protocol->reposeSummary();
+    js["theta_r_summary"] = protocol->reposeSummary().text;
     js["angles"] = nlohmann::json::array();
     for (const auto& r : rows_)
       js["angles"].push_back(rowJson(r));
@@ -383,11 +383,11 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
       sim.time(), sim.stepCount(), speed, obs.keTrans, obs.keRot, obs.phiBulk, obs.meanVx,
       obs.surface - obs.bedTop, obs.contacts, sim.rebuildCount(), dir_);
   if (protocol) {
-    const std::string repose = protocol->reposeSummary();
-    std::cout << fmt::format("{}; table in {}/sweep.csv\n", repose, dir_);
-    // Said even when quiet, as an unsteady angle is: the study has no theta_r and no static pile.
-    if (std::isnan(protocol->lastFlowing()) || std::isnan(protocol->firstStopped()))
-      std::cerr << "chute: warning: " << repose << "\n";
+    const TiltProtocol::Repose repose = protocol->reposeSummary();
+    std::cout << fmt::format("{}; table in {}/sweep.csv\n", repose.text, dir_);
+    // Said even when quiet, as an unsteady angle is: the study has no theta_r.
+    if (!repose.bracketed)
+      std::cerr << "chute: warning: " << repose.text << "\n";
   }
 
   bool analysed = false;

@@ -117,7 +117,7 @@ double TiltProtocol::firstStopped() const {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-std::string TiltProtocol::reposeSummary() const {
+TiltProtocol::Repose TiltProtocol::reposeSummary() const {
   const AngleResult* moving = nullptr; // the last angle that did not stop
   const AngleResult* stopped = nullptr;
   for (const auto& r : results_) {
@@ -133,18 +133,24 @@ std::string TiltProtocol::reposeSummary() const {
                                              : "flowing",
                        moving->thetaDeg);
   };
+  // Branches reach each angle independently; one that stopped above one that did not (only they
+  // can) brackets nothing.
+  if (moving && stopped && stopped->thetaDeg > moving->thetaDeg)
+    return {false, fmt::format("no single angle of repose: stopped at {:g} deg but {} below it",
+                               stopped->thetaDeg, movingText())};
   if (moving && stopped)
-    return fmt::format("angle of repose between {:g} and {:g} deg: {}, stopped at {:g} deg",
-                       stopped->thetaDeg, moving->thetaDeg, movingText(), stopped->thetaDeg);
+    return {true, fmt::format("angle of repose between {:g} and {:g} deg: {}, stopped at {:g} deg",
+                              stopped->thetaDeg, moving->thetaDeg, movingText(),
+                              stopped->thetaDeg)};
   if (moving)
-    return fmt::format("no angle of repose: the flow never stopped down to sweep_min_angle "
-                       "({:g} deg), last {}; no static pile was made",
-                       p_.minAngle, movingText());
+    return {false, fmt::format("no angle of repose: the flow never stopped down to "
+                               "sweep_min_angle ({:g} deg), last {}; no static pile was made",
+                               p_.minAngle, movingText())};
   if (stopped)
-    return fmt::format("no angle of repose: the pile had stopped already at the first angle, "
-                       "{:g} deg; theta_r is above it",
-                       stopped->thetaDeg);
-  return "no angle of repose: no angle was measured";
+    return {false, fmt::format("no angle of repose: the pile had stopped already at the first "
+                               "angle, {:g} deg; theta_r is above it",
+                               stopped->thetaDeg)};
+  return {false, "no angle of repose: no angle was measured"};
 }
 
 std::vector<std::string> rowWarnings(const AngleResult& r, const TiltProtocolParams& p) {

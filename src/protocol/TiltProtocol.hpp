@@ -114,8 +114,12 @@ public:
   double lastFlowing() const;
   double firstStopped() const;
   // The run summary's line on theta_r: the bracket, or why there is none (the flow never stopped
-  // above sweep_min_angle, or had stopped already at the first angle).
-  std::string reposeSummary() const;
+  // above sweep_min_angle, had stopped already at the first angle, or branches disagree).
+  struct Repose {
+    bool bracketed = false;
+    std::string text;
+  };
+  Repose reposeSummary() const;
 
 private:
   enum class Stage { Wait, Average, Relax, TiltToZero, Done };
