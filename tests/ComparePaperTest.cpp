@@ -12,11 +12,6 @@ using namespace chute::test;
 namespace fs = std::filesystem;
 
 namespace {
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-}
-
 // Runs the script on `run`; the exit code, and stdout followed by stderr in `output`.
 int compare(const fs::path& run, std::string& output) {
   const fs::path out = freshPath("chute_compare_", "out.txt");
@@ -40,26 +35,26 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
   // Flowing at 21 and 20 degrees with the paper's trends, stopped at 19, static at 0 with
   // phi 0.595 +- 0.001 (within 0.005 + 0.001 of 0.599), and a stiff point at 20 whose s_c is
   // not lower than the soft one's (so that row must say no).
-  write(run / "sweep.csv",
-        "# comment line\n"
-        "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
-        "s_c_err,kn\n"
-        "21,flowing,300,20,1,0.57,0.001,1000,3.0,0.1,0.3,0.01,4.05,0.1,200000\n"
-        "20,flowing,300,10,1,0.58,0.001,1000,3.5,0.1,0.2,0.01,4.9,0.1,200000\n"
-        "19,stopped,100,1e-9,0,0.59,0.0001,5,4.6,0,0.01,0,6.9,0,200000\n"
-        "0,static,50,1e-9,0,0.595,0.001,5,4.7,0,0.005,0,7.0,0,200000\n"
-        "20,flowing,300,12,1,0.575,0.001,1000,3.2,0.1,0.1,0.01,5.0,0.1,20000000\n");
-  write(run / "summary.json", R"({"kn": 200000.0, "theta_r_first_stopped_deg": 19.0,
+  writeText(run / "sweep.csv",
+            "# comment line\n"
+            "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
+            "s_c_err,kn\n"
+            "21,flowing,300,20,1,0.57,0.001,1000,3.0,0.1,0.3,0.01,4.05,0.1,200000\n"
+            "20,flowing,300,10,1,0.58,0.001,1000,3.5,0.1,0.2,0.01,4.9,0.1,200000\n"
+            "19,stopped,100,1e-9,0,0.59,0.0001,5,4.6,0,0.01,0,6.9,0,200000\n"
+            "0,static,50,1e-9,0,0.595,0.001,5,4.7,0,0.005,0,7.0,0,200000\n"
+            "20,flowing,300,12,1,0.575,0.001,1000,3.2,0.1,0.1,0.01,5.0,0.1,20000000\n");
+  writeText(run / "summary.json", R"({"kn": 200000.0, "theta_r_first_stopped_deg": 19.0,
                                   "theta_r_last_flowing_deg": 20.0, "threads": 2})");
   // 3600 s of stepping in the sweep (two rows of 1000 steps at 1000 steps/s, then 3598000 steps
   // at 1000 steps/s) and 0.5 h in the stiff folder; the first row of each file has no interval.
-  write(run / "thermo.csv", "step,steps_per_s\n0,0\n1000,1000\n2000,1000\n3600000,1000\n");
-  write(run / "angle_20.00_stiff" / "thermo.csv", "step,steps_per_s\n10,0\n1800010,1000\n");
+  writeText(run / "thermo.csv", "step,steps_per_s\n0,0\n1000,1000\n2000,1000\n3600000,1000\n");
+  writeText(run / "angle_20.00_stiff" / "thermo.csv", "step,steps_per_s\n10,0\n1800010,1000\n");
   // The paper's Fig. 1 KE is bulk-averaged: each flowing angle's analysis has it.
-  write(run / "angle_21.00_flowing" / "analysis.json",
-        R"({"ke_trans_per_sphere_mgd_bulk": {"value": 19.5, "error": 0.5}})");
-  write(run / "angle_20.00_flowing" / "analysis.json",
-        R"({"ke_trans_per_sphere_mgd_bulk": {"value": 9.5, "error": 0.5}})");
+  writeText(run / "angle_21.00_flowing" / "analysis.json",
+            R"({"ke_trans_per_sphere_mgd_bulk": {"value": 19.5, "error": 0.5}})");
+  writeText(run / "angle_20.00_flowing" / "analysis.json",
+            R"({"ke_trans_per_sphere_mgd_bulk": {"value": 9.5, "error": 0.5}})");
 
   std::string out;
   ASSERT_EQ(compare(run, out), 0) << out;
@@ -80,14 +75,15 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
   // A sweep.csv with the drift columns, 20 degrees unsteady (the last angle still moving), and a
   // static pile of one configuration.
   const std::string table = slurp(run / "sweep.csv");
-  write(run / "sweep.csv",
-        "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
-        "s_c_err,kn,ke_drift,phi_drift\n"
-        "21,flowing,300,20,1,0.57,0.001,1000,3.0,0.1,0.3,0.01,4.05,0.1,200000,-0.034,0.0012\n"
-        "20,unsteady,2000,10,0,0.58,0,0,nan,nan,nan,nan,nan,nan,200000,nan,nan\n"
-        "19,stopped,100,1e-9,0,0.59,0.0001,5,4.6,0,0.01,0,6.9,0,200000,nan,nan\n"
-        "0,static,50,1e-9,nan,0.595,nan,1,4.7,0,0.005,0,7.0,0,200000,nan,nan\n"
-        "20,flowing,300,12,1,0.575,0.001,1000,3.2,0.1,0.1,0.01,5.0,0.1,20000000,0.021,-0.0004\n");
+  writeText(
+      run / "sweep.csv",
+      "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
+      "s_c_err,kn,ke_drift,phi_drift\n"
+      "21,flowing,300,20,1,0.57,0.001,1000,3.0,0.1,0.3,0.01,4.05,0.1,200000,-0.034,0.0012\n"
+      "20,unsteady,2000,10,0,0.58,0,0,nan,nan,nan,nan,nan,nan,200000,nan,nan\n"
+      "19,stopped,100,1e-9,0,0.59,0.0001,5,4.6,0,0.01,0,6.9,0,200000,nan,nan\n"
+      "0,static,50,1e-9,nan,0.595,nan,1,4.7,0,0.005,0,7.0,0,200000,nan,nan\n"
+      "20,flowing,300,12,1,0.575,0.001,1000,3.2,0.1,0.1,0.01,5.0,0.1,20000000,0.021,-0.0004\n");
   ASSERT_EQ(compare(run, out), 0) << out;
   EXPECT_NE(rowOf(out, "angle of repose θ_r").find("and 20° (unsteady)"), std::string::npos) << out;
   EXPECT_NE(rowOf(out, "static φ at θ = 0").find("| yes |"), std::string::npos)
@@ -97,12 +93,13 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
                      "φ -0.0004\n"),
             std::string::npos)
       << out;
-  write(run / "sweep.csv", table);
+  writeText(run / "sweep.csv", table);
 
   // Static phi 0.610 is off the paper's by more than the errors.
-  write(run / "sweep.csv", slurp(run / "sweep.csv").replace(
-                               slurp(run / "sweep.csv").find("0,static,50,1e-9,0,0.595"), 24,
-                               "0,static,50,1e-9,0,0.610"));
+  writeText(run / "sweep.csv",
+            slurp(run / "sweep.csv")
+                .replace(slurp(run / "sweep.csv").find("0,static,50,1e-9,0,0.595"), 24,
+                         "0,static,50,1e-9,0,0.610"));
   ASSERT_EQ(compare(run, out), 0) << out;
   EXPECT_NE(rowOf(out, "static φ at θ = 0").find("| no |"), std::string::npos) << out;
 

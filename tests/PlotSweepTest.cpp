@@ -16,11 +16,6 @@ using namespace chute::test;
 namespace fs = std::filesystem;
 
 namespace {
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-}
-
 // Runs plot_sweep.main() with Figure.savefig replaced by a recorder, and writes, per saved file,
 // each axes' limits, the x of its data lines, its lines across the axes (axhline), its arrows
 // (axes-fraction or data x, data y, line style) and the x range of its insets.
@@ -64,30 +59,32 @@ bool hasDashedArrow(const nlohmann::json& arrows, double x, double y) {
 TEST(PlotSweep, FiguresMarkTheStaticPileTheIsostaticValuesAndTheInsetsAsThePaperDoes) {
   const fs::path run = freshPath("chute_plot_", "run");
   // Flowing at 21, unsteady at 20, stopped at 19, the static pile at 0, a stiff point at 21.
-  write(run / "sweep.csv",
-        "# comment line\n"
-        "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
-        "s_c_err,kn,ke_drift,phi_drift\n"
-        "21,flowing,300,6,0.1,0.584,0.001,1000,3.75,0.01,0.35,0.001,4.97,0.01,200000,nan,nan\n"
-        "20,unsteady,2000,0.3,nan,0.589,nan,0,nan,nan,nan,nan,nan,nan,200000,nan,nan\n"
-        "19,stopped,63,1e-6,1e-7,0.592,1e-5,5,5.0,0,0.0,0,7.5,0,200000,nan,nan\n"
-        "0,static,630,8e-9,4e-10,0.5945,1e-5,5,4.9,0,0.002,0,7.4,0,200000,nan,nan\n"
-        "21,flowing,300,5,0.1,0.585,0.001,1000,3.6,0.01,0.3,0.001,4.8,0.01,20000000,nan,nan\n");
+  writeText(run / "sweep.csv",
+            "# comment line\n"
+            "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
+            "s_c_err,kn,ke_drift,phi_drift\n"
+            "21,flowing,300,6,0.1,0.584,0.001,1000,3.75,0.01,0.35,0.001,4.97,0.01,200000,nan,nan\n"
+            "20,unsteady,2000,0.3,nan,0.589,nan,0,nan,nan,nan,nan,nan,nan,200000,nan,nan\n"
+            "19,stopped,63,1e-6,1e-7,0.592,1e-5,5,5.0,0,0.0,0,7.5,0,200000,nan,nan\n"
+            "0,static,630,8e-9,4e-10,0.5945,1e-5,5,4.9,0,0.002,0,7.4,0,200000,nan,nan\n"
+            "21,flowing,300,5,0.1,0.585,0.001,1000,3.6,0.01,0.3,0.001,4.8,0.01,20000000,nan,nan\n");
   for (const char* folder : {"angle_21.00_flowing", "angle_19.00_stopped", "angle_00.00_static"}) {
-    write(run / folder / "pf_linear.csv",
-          "# P(f)\nf_lo,f_hi,f,P,P_err\n0,1,0.5,0.9,0\n1,2,1.5,0.3,0\n"
-          "2,3,2.5,0.05,0\n");
-    write(run / folder / "gr.csv", "# g(r)\nr_lo,r_hi,r,g,g_err\n0.9,1.1,1,5,0\n1.1,1.9,1.5,0.8,0\n"
-                                   "1.9,2.1,2,1.3,0\n2.1,3,2.5,1,0\n");
-    write(run / folder / "pzeta.csv", "# P(zeta)\nzeta_lo,zeta_hi,zeta,P,P_err\n0,0.5,0.25,1.5,0\n"
-                                      "0.5,1,0.75,0.5,0\n");
+    writeText(run / folder / "pf_linear.csv",
+              "# P(f)\nf_lo,f_hi,f,P,P_err\n0,1,0.5,0.9,0\n1,2,1.5,0.3,0\n"
+              "2,3,2.5,0.05,0\n");
+    writeText(run / folder / "gr.csv",
+              "# g(r)\nr_lo,r_hi,r,g,g_err\n0.9,1.1,1,5,0\n1.1,1.9,1.5,0.8,0\n"
+              "1.9,2.1,2,1.3,0\n2.1,3,2.5,1,0\n");
+    writeText(run / folder / "pzeta.csv",
+              "# P(zeta)\nzeta_lo,zeta_hi,zeta,P,P_err\n0,0.5,0.25,1.5,0\n"
+              "0.5,1,0.75,0.5,0\n");
   }
-  write(run / "angle_21.00_flowing" / "analysis.json",
-        R"({"ke_trans_per_sphere_mgd_bulk": {"value": 5.8, "error": 0.1}})");
+  writeText(run / "angle_21.00_flowing" / "analysis.json",
+            R"({"ke_trans_per_sphere_mgd_bulk": {"value": 5.8, "error": 0.1}})");
 
   const fs::path probe = freshPath("chute_plot_", "probe.py"), facts = run / "facts.json",
                  log = freshPath("chute_plot_", "log.txt");
-  write(probe, kProbe);
+  writeText(probe, kProbe);
   const std::string cmd = "/usr/bin/python3 " + probe.string() + " " + CHUTE_SOURCE_DIR +
                           "/tools " + run.string() + " " + facts.string() + " > " + log.string() +
                           " 2>&1";

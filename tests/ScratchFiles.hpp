@@ -26,6 +26,12 @@ inline std::filesystem::path freshPath(const std::string& prefix, const std::str
   return p;
 }
 
+// Writes text to p, making its folders: the hand-made run folders of the script tests.
+inline void writeText(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
 inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
