@@ -255,7 +255,7 @@ TEST(CommandLine, HelpListsEverySettingWithUnitAndDefault) {
 
 // `chute sweep CONFIG`: the file's settings over --quick's, --set over the file's; and an angle
 // that cannot pass the stationarity test within steady_max_wait is reported unsteady, in the table
-// and on stderr, and the sweep goes on to the next angle.
+// and on stderr, and the sweep goes on to the next angle (here to the end: nothing stops).
 TEST(CommandLine, SweepTakesAConfigFileAndReportsAnAngleThatNeverBecameSteady) {
   const fs::path cfg = scratch("never_steady.toml"), out = scratch("never_steady");
   std::ofstream(cfg) << "n = 300\nlx = 5\nly = 5\ntheta = 30\nsweep_angles = \"24,23\"\n"
@@ -278,6 +278,14 @@ TEST(CommandLine, SweepTakesAConfigFileAndReportsAnAngleThatNeverBecameSteady) {
     EXPECT_NE(r.err.find(std::string("the flow at ") + angle + " deg never became steady"),
               std::string::npos)
         << r.err;
+  // Nothing stopped above sweep_min_angle: no theta_r, said on stdout, stderr and in the summary.
+  const std::string why = "no angle of repose: the flow never stopped down to sweep_min_angle "
+                          "(23 deg), last moving (never steady) at 23 deg";
+  EXPECT_NE(r.err.find("chute: warning: " + why), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find(why), std::string::npos) << r.out;
+  const std::string summary = slurp(out / "summary.json");
+  EXPECT_NE(summary.find("\"theta_r_bracketed\": false"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"theta_r_summary\": \"" + why), std::string::npos) << summary;
   const std::string config = slurp(out / "config.toml");
   EXPECT_NE(config.find("n = 300 "), std::string::npos) << "the file's n, not --quick's 2000";
   EXPECT_NE(config.find("steady_max_wait = 3 "), std::string::npos) << "--set over the file";

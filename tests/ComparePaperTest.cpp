@@ -103,6 +103,17 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
   ASSERT_EQ(compare(run, out), 0) << out;
   EXPECT_NE(rowOf(out, "static φ at θ = 0").find("| no |"), std::string::npos) << out;
 
+  // Branches that disagree (stopped at 20, flowing at 19) bracket nothing.
+  const std::string summary = slurp(run / "summary.json");
+  writeText(run / "summary.json", R"({"kn": 200000.0, "theta_r_first_stopped_deg": 20.0,
+                                      "theta_r_last_flowing_deg": 19.0, "threads": 2})");
+  ASSERT_EQ(compare(run, out), 0) << out;
+  EXPECT_NE(rowOf(out, "angle of repose θ_r")
+                .find("no single bracket: stopped at 20°, yet moving at 19° | no |"),
+            std::string::npos)
+      << out;
+  writeText(run / "summary.json", summary);
+
   // A folder without a sweep: one line naming the folder, non-zero exit.
   const fs::path empty = freshPath("chute_compare_", "empty");
   fs::create_directories(empty);

@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 namespace {
 // Runs plot_sweep.main() with Figure.savefig replaced by a recorder, and writes, per saved file,
 // each axes' limits, the x of its data lines, its lines across the axes (axhline), its arrows
-// (axes-fraction or data x, data y, line style) and the x range of its insets.
+// (x, y, line style and the coordinates of x and y), its legend's entries and the x range of its
+// insets.
 const char* kProbe = R"(import json, math, os, sys
 tools, run, out = sys.argv[1:4]
 sys.path.insert(0, tools)
@@ -38,8 +39,10 @@ def facts(ax):
     return {"xlim": finite(ax.get_xlim()), "ylim": finite(ax.get_ylim()),
             "data_x": sorted(set(x for l in data for x in finite(l.get_xdata()))),
             "across": sorted(finite(l.get_ydata()[0] for l in across)),
-            "arrows": [[float(t.xy[0]), float(t.xy[1]), t.arrowprops.get("linestyle", "-")]
+            "arrows": [[float(t.xy[0]), float(t.xy[1]), t.arrowprops.get("linestyle", "-"),
+                        list(t.xycoords) if isinstance(t.xycoords, tuple) else [t.xycoords]]
                        for t in ax.texts if getattr(t, "arrowprops", None)],
+            "legend": [x.get_text() for x in ax.get_legend().get_texts()] if ax.get_legend() else [],
             "insets": [finite(c.get_xlim()) for c in ax.child_axes]}
 json.dump({name: [facts(ax) for ax in fig.axes] for name, fig in saved.items()}, open(out, "w"))
 )";
@@ -48,11 +51,38 @@ bool near(double a, double b) {
   return std::fabs(a - b) < 1e-9;
 }
 
-// Whether `arrows` holds a dashed arrow at edge x (axes fraction) pointing at value y.
+// Whether `arrows` holds a dashed arrow at edge x (in axes fractions) pointing at value y (in
+// data units).
 bool hasDashedArrow(const nlohmann::json& arrows, double x, double y) {
   return std::any_of(arrows.begin(), arrows.end(), [&](const nlohmann::json& a) {
-    return near(a[0].get<double>(), x) && near(a[1].get<double>(), y) && a[2] == "--";
+    return near(a[0].get<double>(), x) && near(a[1].get<double>(), y) && a[2] == "--" &&
+           a[3] == nlohmann::json::parse(R"(["axes fraction", "data"])");
   });
+}
+
+// Whether any legend entry of these axes mentions the static pile.
+bool mentionsStatic(const nlohmann::json& axes) {
+  for (const auto& ax : axes)
+    for (const auto& entry : ax["legend"])
+      if (entry.get<std::string>().find("taken to 0") != std::string::npos) // not "isostatic"
+        return true;
+  return false;
+}
+
+// plot_sweep.main() on `run`, with what each figure shows (kProbe).
+nlohmann::json probeFigures(const fs::path& run) {
+  const fs::path probe = freshPath("chute_plot_", "probe.py"), facts = run / "facts.json",
+                 log = freshPath("chute_plot_", "log.txt");
+  writeText(probe, kProbe);
+  const std::string cmd = "/usr/bin/python3 " + probe.string() + " " + CHUTE_SOURCE_DIR +
+                          "/tools " + run.string() + " " + facts.string() + " > " + log.string() +
+                          " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(log);
+  const auto js = nlohmann::json::parse(fs::exists(facts) ? slurp(facts) : "{}");
+  for (const char* fig :
+       {"fig1_phi_ke.png", "fig2_pf.png", "fig3_gr.png", "fig4_zc_nc_sc.png", "fig5_pzeta.png"})
+    EXPECT_TRUE(js.contains(fig)) << fig << " not drawn: " << slurp(log);
+  return js;
 }
 } // namespace
 
@@ -82,17 +112,8 @@ TEST(PlotSweep, FiguresMarkTheStaticPileTheIsostaticValuesAndTheInsetsAsThePaper
   writeText(run / "angle_21.00_flowing" / "analysis.json",
             R"({"ke_trans_per_sphere_mgd_bulk": {"value": 5.8, "error": 0.1}})");
 
-  const fs::path probe = freshPath("chute_plot_", "probe.py"), facts = run / "facts.json",
-                 log = freshPath("chute_plot_", "log.txt");
-  writeText(probe, kProbe);
-  const std::string cmd = "/usr/bin/python3 " + probe.string() + " " + CHUTE_SOURCE_DIR +
-                          "/tools " + run.string() + " " + facts.string() + " > " + log.string() +
-                          " 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(log);
-  const auto js = nlohmann::json::parse(slurp(facts));
-  for (const char* fig :
-       {"fig1_phi_ke.png", "fig2_pf.png", "fig3_gr.png", "fig4_zc_nc_sc.png", "fig5_pzeta.png"})
-    ASSERT_TRUE(js.contains(fig)) << fig << " not drawn: " << slurp(log);
+  const auto js = probeFigures(run);
+  ASSERT_FALSE(::testing::Test::HasFailure());
 
   // Fig. 1: the axis spans the angles on the incline (19-21, a degree to spare), and the static
   // phi (theta taken to 0 from 19) is the dashed arrow at the left edge, not a point at 0.
@@ -119,4 +140,21 @@ TEST(PlotSweep, FiguresMarkTheStaticPileTheIsostaticValuesAndTheInsetsAsThePaper
   EXPECT_EQ(js["fig2_pf.png"][0]["insets"], nlohmann::json::parse("[[0.0, 1.5]]"));
   EXPECT_EQ(js["fig3_gr.png"][0]["insets"], nlohmann::json::parse("[[1.5, 2.2]]"));
   EXPECT_EQ(js["fig5_pzeta.png"][0]["insets"].size(), 0u);
+  EXPECT_TRUE(mentionsStatic(js["fig1_phi_ke.png"]));
+  EXPECT_TRUE(mentionsStatic(js["fig4_zc_nc_sc.png"]));
+
+  // A static row without numbers has no arrow to draw, and no legend entry for one.
+  std::string table = slurp(run / "sweep.csv");
+  const std::string staticRow = "0,static,630,8e-9,4e-10,0.5945,1e-5,5,4.9,0,0.002,0,7.4,0,";
+  table.replace(table.find(staticRow), staticRow.size(),
+                "0,static,630,nan,nan,nan,nan,5,nan,nan,nan,nan,nan,nan,");
+  writeText(run / "sweep.csv", table);
+  const auto bare = probeFigures(run);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  for (const char* fig : {"fig1_phi_ke.png", "fig4_zc_nc_sc.png"}) {
+    SCOPED_TRACE(fig);
+    EXPECT_FALSE(mentionsStatic(bare[fig]));
+    for (const auto& ax : bare[fig])
+      EXPECT_TRUE(ax["arrows"].empty()) << ax.dump();
+  }
 }

@@ -53,15 +53,23 @@ TEST(QuickSweep, RunsEveryStageDrawsTheFiguresAndComparesWithThePaper) {
                           (out.string() + ".log") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out.string() + ".log");
   const std::string log = slurp(out.string() + ".log");
-  // An unsteady angle is warned of too, and tolerated below; a pile that did not relax is not.
-  EXPECT_EQ(log.find("did not relax"), std::string::npos) << "every pile relaxes in time: " << log;
+  // The warnings tolerated: an unsteady angle (another build's trajectory may not pass the quick
+  // wait; see below) and a pile whose configurations creep above the quick rest_ke, 1e-6 (the
+  // rows are held to 1e-5 below). A pile that did not relax, or no angle of repose, fails.
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("warning:") != std::string::npos)
+      EXPECT_TRUE(line.find("never became steady") != std::string::npos ||
+                  line.find("something in it still moves") != std::string::npos)
+          << line;
 
   // 24 and 22 deg flow, 10 deg stops, the pile at rest at 0, then the stiff point at 22.
   const auto rows = sweepRows(out / "sweep.csv");
   ASSERT_EQ(rows.size(), 5u) << slurp(out / "sweep.csv");
   const char* states[] = {"flowing", "flowing", "stopped", "static", "flowing"};
-  // The stiff point is at the lowest listed angle that flowed steadily.
-  const double stiffAt = rows.size() > 1 && rows[1].at("state") == "unsteady" ? 24 : 22;
+  // The stiff point is at the lowest listed angle that flowed steadily (with both unsteady there
+  // is none, and the five rows above fail).
+  const double stiffAt = rows[1].at("state") == "unsteady" ? 24 : 22;
   const double angles[] = {24, 22, 10, 0, stiffAt};
   for (std::size_t k = 0; k < rows.size(); ++k) {
     SCOPED_TRACE(k);

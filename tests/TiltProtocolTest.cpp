@@ -346,7 +346,12 @@ TEST(TiltProtocol, SaysWhyThereIsNoAngleOfRepose) {
             "flowing at 25 deg; no static pile was made");
   EXPECT_EQ(summaryOf({row(25, AngleState::Flowing), row(23, AngleState::Stopped),
                        row(22, AngleState::Flowing), row(0, AngleState::Static)}),
-            "no single angle of repose: stopped at 23 deg but flowing at 22 deg below it");
+            "no single angle of repose: stopped at 23 deg, yet flowing at 22 deg");
+  // Rows in any order bracket the same way: the lowest moving and the highest stopped angle.
+  EXPECT_EQ(summaryOf({row(19, AngleState::Stopped), row(21, AngleState::Flowing),
+                       row(20, AngleState::Unsteady), row(18, AngleState::Stopped)}),
+            "angle of repose between 19 and 20 deg: moving (never steady) at 20 deg, stopped at "
+            "19 deg");
   EXPECT_EQ(summaryOf({row(26, AngleState::Stopped), row(0, AngleState::Static)}),
             "no angle of repose: the pile had stopped already at the first angle, 26 deg; "
             "theta_r is above it");

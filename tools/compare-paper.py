@@ -65,7 +65,11 @@ def main():
 
     lo, hi = summary.get("theta_r_first_stopped_deg"), summary.get("theta_r_last_flowing_deg")
     table = [("quantity", "paper", "chute", "agrees")]
-    if lo is not None and hi is not None:
+    if lo is not None and hi is not None and lo >= hi:
+        # Branches that disagree: a pile stopped at or above an angle that kept moving.
+        table.append(("angle of repose θ_r", "≈ 19.4°",
+                      f"no single bracket: stopped at {lo:g}°, yet moving at {hi:g}°", "no"))
+    elif lo is not None and hi is not None:
         # The last angle still moving may be an unsteady one: it never stopped, nor became steady.
         moving = [r["state"] for r in sweep if r["theta"] == hi and r["state"] in ("flowing", "unsteady")]
         table.append(("angle of repose θ_r", "≈ 19.4°",

@@ -52,9 +52,10 @@ def curve(ax, path, x, y, label, **kw):
 
 
 def static_arrow(ax, value, colour, side="left"):
-    """The paper's dashed arrow: the static pile's value at the edge of the axes."""
+    """The paper's dashed arrow: the static pile's value at the edge of the axes. False when there
+    is no value to draw."""
     if not math.isfinite(value):
-        return
+        return False
     edge, tail = (0.0, 0.1) if side == "left" else (1.0, 0.9)
     ax.annotate("", xy=(edge, value), xycoords=("axes fraction", "data"), xytext=(tail, value),
                 textcoords=("axes fraction", "data"), annotation_clip=False,
@@ -63,6 +64,7 @@ def static_arrow(ax, value, colour, side="left"):
     lo, hi = ax.get_ylim()
     pad = 0.05 * (hi - lo)
     ax.set_ylim(min(lo, value - pad), max(hi, value + pad))
+    return True
 
 
 def incline_range(ax, thetas):
@@ -113,9 +115,8 @@ def main():
         ax[0].plot(column(stiff, "theta"), column(stiff, "phi"), label=stiff_label, **star)
         ax[1].plot(column(stiff, "theta"), [bulk_ke(run, r, stiff=True)[0] for r in stiff], **star)
     incline_range(ax[0], column(incline, "theta"))
-    for r in static:
-        static_arrow(ax[0], num(r["phi"]), "C2")
-    if static:
+    drawn = [static_arrow(ax[0], num(r["phi"]), "C2") for r in static]
+    if any(drawn):
         ax[0].plot([], [], ls="--", c="C2", label=r"static, $\theta$ taken to 0")
     ax[0].set_ylabel(r"$\phi$")
     ax[0].legend(fontsize=8)
@@ -195,12 +196,11 @@ def main():
     b.set_ylabel("$n_c$")
     incline_range(a, column(incline, "theta"))
     # z_c and s_c of the static pile at the left edge, n_c at the right (its own axis).
-    for r in static:
-        static_arrow(a, num(r["z_c"]), "C0")
-        static_arrow(a, num(r["s_c"]), "C1")
-        static_arrow(b, num(r["n_c"]), "C3", side="right")
-    if static:
-        a.plot([], [], ls="--", c="0.4", label=r"static, $\theta$ taken to 0")
+    drawn = [static_arrow(a, num(r["z_c"]), "C0") | static_arrow(a, num(r["s_c"]), "C1")
+             | static_arrow(b, num(r["n_c"]), "C3", side="right") for r in static]
+    if any(drawn):
+        # One entry for three arrows: grey, as each takes the colour of its quantity.
+        a.plot([], [], ls="--", c="0.4", label=r"static, $\theta$ taken to 0 (arrows)")
     # One legend for both axes, above them: inside, some sweep's points would fall under it.
     handles = [h for ax_ in (a, b) for h in ax_.get_legend_handles_labels()[0]]
     b.legend(handles, [h.get_label() for h in handles], loc="lower center",

@@ -360,7 +360,9 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
   if (protocol) {
     js["theta_r_last_flowing_deg"] = protocol->lastFlowing();
     js["theta_r_first_stopped_deg"] = protocol->firstStopped();
-    js["theta_r_summary"] = protocol->reposeSummary().text;
+    const TiltProtocol::Repose repose = protocol->reposeSummary();
+    js["theta_r_bracketed"] = repose.bracketed;
+    js["theta_r_summary"] = repose.text;
     js["angles"] = nlohmann::json::array();
     for (const auto& r : rows_)
       js["angles"].push_back(rowJson(r));

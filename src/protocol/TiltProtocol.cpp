@@ -102,30 +102,32 @@ void TiltProtocol::rowDone(Simulation& sim, ProtocolHost& host) {
   }
 }
 
+std::pair<const AngleResult*, const AngleResult*> TiltProtocol::reposeRows() const {
+  const AngleResult* moving = nullptr;
+  const AngleResult* stopped = nullptr;
+  for (const auto& r : results_) {
+    const bool notStopped = r.state == AngleState::Flowing || r.state == AngleState::Unsteady;
+    if (notStopped && (!moving || r.thetaDeg < moving->thetaDeg))
+      moving = &r;
+    if (r.state == AngleState::Stopped && (!stopped || r.thetaDeg > stopped->thetaDeg))
+      stopped = &r;
+  }
+  return {moving, stopped};
+}
+
 double TiltProtocol::lastFlowing() const {
-  double t = std::numeric_limits<double>::quiet_NaN();
-  for (const auto& r : results_)
-    if (r.state == AngleState::Flowing || r.state == AngleState::Unsteady)
-      t = r.thetaDeg;
-  return t;
+  const AngleResult* moving = reposeRows().first;
+  return moving ? moving->thetaDeg : std::numeric_limits<double>::quiet_NaN();
 }
 
 double TiltProtocol::firstStopped() const {
-  for (const auto& r : results_)
-    if (r.state == AngleState::Stopped)
-      return r.thetaDeg;
-  return std::numeric_limits<double>::quiet_NaN();
+  const AngleResult* stopped = reposeRows().second;
+  return stopped ? stopped->thetaDeg : std::numeric_limits<double>::quiet_NaN();
 }
 
 TiltProtocol::Repose TiltProtocol::reposeSummary() const {
-  const AngleResult* moving = nullptr; // the last angle that did not stop
-  const AngleResult* stopped = nullptr;
-  for (const auto& r : results_) {
-    if (r.state == AngleState::Flowing || r.state == AngleState::Unsteady)
-      moving = &r;
-    if (r.state == AngleState::Stopped && !stopped)
-      stopped = &r;
-  }
+  const AngleResult* moving = reposeRows().first;
+  const AngleResult* stopped = reposeRows().second;
   // An unsteady angle brackets theta_r as well as a steady one: its flow had not stopped.
   const auto movingText = [&] {
     return fmt::format("{} at {:g} deg", moving->state == AngleState::Unsteady
@@ -135,8 +137,8 @@ TiltProtocol::Repose TiltProtocol::reposeSummary() const {
   };
   // Branches reach each angle independently; one that stopped above one that did not (only they
   // can) brackets nothing.
-  if (moving && stopped && stopped->thetaDeg > moving->thetaDeg)
-    return {false, fmt::format("no single angle of repose: stopped at {:g} deg but {} below it",
+  if (moving && stopped && stopped->thetaDeg >= moving->thetaDeg)
+    return {false, fmt::format("no single angle of repose: stopped at {:g} deg, yet {}",
                                stopped->thetaDeg, movingText())};
   if (moving && stopped)
     return {true, fmt::format("angle of repose between {:g} and {:g} deg: {}, stopped at {:g} deg",

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "protocol/StationarityTest.hpp"
@@ -110,7 +111,8 @@ public:
   // The tilt of the angle with this index.
   double angleAt(std::size_t angleIndex) const;
   std::size_t listedAngles() const { return p_.flowAngles.size(); }
-  // theta_r bracketed by the last flowing and the first stopped angle; NaN when not found.
+  // theta_r bracketed by the lowest angle whose flow did not stop (steady or not) and the highest
+  // stopped one, whatever order the rows came in; NaN when not found.
   double lastFlowing() const;
   double firstStopped() const;
   // The run summary's line on theta_r: the bracket, or why there is none (the flow never stopped
@@ -129,6 +131,8 @@ private:
   // After the row of a flowing, unsteady or stopped angle: the next stage, or Done at stopAfter.
   void rowDone(Simulation& sim, ProtocolHost& host);
   std::int64_t steps(const Simulation& sim, double tau) const;
+  // The rows of lastFlowing and firstStopped; null where there is none.
+  std::pair<const AngleResult*, const AngleResult*> reposeRows() const;
   // Where the wait stands, for the progress line: the blocks so far, or the test's margins.
   std::string waitNote() const;
 
