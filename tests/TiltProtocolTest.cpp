@@ -348,8 +348,8 @@ TEST(TiltProtocol, SaysWhyThereIsNoAngleOfRepose) {
                        row(22, AngleState::Flowing), row(0, AngleState::Static)}),
             "no single angle of repose: stopped at 23 deg, yet flowing at 22 deg");
   // Rows in any order bracket the same way: the lowest moving and the highest stopped angle.
-  EXPECT_EQ(summaryOf({row(19, AngleState::Stopped), row(21, AngleState::Flowing),
-                       row(20, AngleState::Unsteady), row(18, AngleState::Stopped)}),
+  EXPECT_EQ(summaryOf({row(18, AngleState::Stopped), row(20, AngleState::Unsteady),
+                       row(21, AngleState::Flowing), row(19, AngleState::Stopped)}),
             "angle of repose between 19 and 20 deg: moving (never steady) at 20 deg, stopped at "
             "19 deg");
   EXPECT_EQ(summaryOf({row(26, AngleState::Stopped), row(0, AngleState::Static)}),
