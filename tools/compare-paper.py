@@ -65,7 +65,9 @@ def main():
 
     lo, hi = summary.get("theta_r_first_stopped_deg"), summary.get("theta_r_last_flowing_deg")
     table = [("quantity", "paper", "chute", "agrees")]
-    if lo is not None and hi is not None and lo >= hi:
+    # chute says whether the pair brackets theta_r; a summary from before it did is judged here.
+    bracketed = summary.get("theta_r_bracketed", lo is not None and hi is not None and lo < hi)
+    if lo is not None and hi is not None and not bracketed:
         # Branches that disagree: a pile stopped at or above an angle that kept moving.
         table.append(("angle of repose θ_r", "≈ 19.4°",
                       f"no single bracket: stopped at {lo:g}°, yet moving at {hi:g}°", "no"))

@@ -91,7 +91,8 @@ def main():
     unsteady = [r for r in table if r["state"] == "unsteady"]
     stopped = [r for r in table if r["state"] == "stopped"]
     static = [r for r in table if r["state"] == "static"]
-    incline = [r for r in table if r["state"] != "static"] + stiff
+    measured = [r for r in table if r["state"] != "static"]  # on the incline, stiff point aside
+    incline = measured + stiff
     star = dict(marker="*", ms=14, ls="none", mfc="gold", mec="k", zorder=5)
     stiff_label = f"$k_n$ = {num(stiff[0]['kn']):.0e} mg/d" if stiff else ""
 
@@ -175,7 +176,6 @@ def main():
         fig.savefig(os.path.join(run, name), dpi=110)
 
     fig, a = plt.subplots(figsize=(5.5, 4.6))
-    measured = [r for r in table if r["state"] != "static"]
     th = column(measured, "theta")
     a.errorbar(th, column(measured, "z_c"), column(measured, "z_c_err"), fmt="D", c="C0",
                label="$z_c$")

@@ -357,10 +357,10 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
       {"dt", sim.params().dt},
       {"resumed", start_ == Start::Resumed},
   };
+  const TiltProtocol::Repose repose = protocol ? protocol->reposeSummary() : TiltProtocol::Repose{};
   if (protocol) {
     js["theta_r_last_flowing_deg"] = protocol->lastFlowing();
     js["theta_r_first_stopped_deg"] = protocol->firstStopped();
-    const TiltProtocol::Repose repose = protocol->reposeSummary();
     js["theta_r_bracketed"] = repose.bracketed;
     js["theta_r_summary"] = repose.text;
     js["angles"] = nlohmann::json::array();
@@ -385,7 +385,6 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
       sim.time(), sim.stepCount(), speed, obs.keTrans, obs.keRot, obs.phiBulk, obs.meanVx,
       obs.surface - obs.bedTop, obs.contacts, sim.rebuildCount(), dir_);
   if (protocol) {
-    const TiltProtocol::Repose repose = protocol->reposeSummary();
     std::cout << fmt::format("{}; table in {}/sweep.csv\n", repose.text, dir_);
     // Said even when quiet, as an unsteady angle is: the study has no theta_r.
     if (!repose.bracketed)

@@ -126,8 +126,9 @@ double TiltProtocol::firstStopped() const {
 }
 
 TiltProtocol::Repose TiltProtocol::reposeSummary() const {
-  const AngleResult* moving = reposeRows().first;
-  const AngleResult* stopped = reposeRows().second;
+  const auto rows = reposeRows();
+  const AngleResult* moving = rows.first;
+  const AngleResult* stopped = rows.second;
   // An unsteady angle brackets theta_r as well as a steady one: its flow had not stopped.
   const auto movingText = [&] {
     return fmt::format("{} at {:g} deg", moving->state == AngleState::Unsteady
