@@ -93,7 +93,49 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
                      "φ -0.0004\n"),
             std::string::npos)
       << out;
+
+  // The stiff point never became steady: no z_c or s_c to judge, but its touching pairs over the
+  // last 200 tau (1000 at t = 300, 600 at 400..600: mean 600) compare with the soft angle's last
+  // 200 tau at 20 degrees (800 at 150..300; the 21-degree rows and those before t = 100 are out).
+  const std::string stiffAveraged = "20,flowing,300,12,1,0.575,0.001,1000,3.2,0.1,0.1,0.01,5.0,0.1";
+  std::string unsteady = slurp(run / "sweep.csv");
+  unsteady.replace(unsteady.find(stiffAveraged), stiffAveraged.size(),
+                   "20,unsteady,2000,12,0,0.575,0,0,nan,nan,nan,nan,nan,nan");
+  writeText(run / "sweep.csv", unsteady);
+  const std::string thermo = slurp(run / "thermo.csv");
+  writeText(run / "thermo.csv", "step,t,theta,contacts,steps_per_s\n"
+                                "0,0,21,9000,0\n1,50,20,2000,1000\n2,150,20,800,1000\n"
+                                "3,300,20,800,1000\n4,310,21,5000,1000\n");
+  writeText(run / "angle_20.00_stiff" / "thermo.csv",
+            "step,t,theta,contacts,steps_per_s\n10,300,20,1000,0\n20,400,20,600,1000\n"
+            "30,500,20,600,1000\n40,600,20,600,1000\n");
+  ASSERT_EQ(compare(run, out), 0) << out;
+  EXPECT_NE(rowOf(out, "k_n = 2e+07 at 20° (Fig. 4 *)")
+                .find("unsteady after 2000 τ: no average (last block KE 12, φ 0.5750) | not "
+                      "measured |"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(rowOf(out, "touching pairs at k_n = 2e+07, 20° (last 200 τ)")
+                .find("| 600 against 800 (-25%) | yes |"),
+            std::string::npos)
+      << out;
+  writeText(run / "angle_20.00_stiff" / "thermo.csv",
+            "step,t,theta,contacts,steps_per_s\n10,300,20,900,0\n20,400,20,900,1000\n");
+  ASSERT_EQ(compare(run, out), 0) << out;
+  EXPECT_NE(rowOf(out, "touching pairs at k_n = 2e+07, 20° (last 200 τ)")
+                .find("| 900 against 800 (+12%) | no |"),
+            std::string::npos)
+      << out;
+  writeText(run / "thermo.csv", thermo);
+  writeText(run / "angle_20.00_stiff" / "thermo.csv", "step,steps_per_s\n10,0\n1800010,1000\n");
   writeText(run / "sweep.csv", table);
+
+  // A sweep whose thermo table is gone: one line naming the folder, non-zero exit.
+  fs::rename(run / "thermo.csv", run / "thermo.moved");
+  EXPECT_NE(compare(run, out), 0);
+  EXPECT_NE(out.find(run.string() + ": thermo table unreadable"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  fs::rename(run / "thermo.moved", run / "thermo.csv");
 
   // Static phi 0.610 is off the paper's by more than the errors.
   writeText(run / "sweep.csv",

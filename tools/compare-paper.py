@@ -43,6 +43,23 @@ def stepping_hours(run):
     return seconds / 3600.0
 
 
+def touching_pairs(path, theta, span=200.0):
+    """Mean touching pairs (bed included) over the last `span` tau of a thermo table's rows at
+    `theta`, or None if it has no such rows or no contacts column."""
+    try:
+        with open(path) as f:
+            rows = [(float(r["t"]), float(r["contacts"])) for r in csv.DictReader(f)
+                    if "contacts" in r and "t" in r
+                    and abs(float(r.get("theta", theta)) - theta) < 1e-9]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if not rows:
+        return None
+    last = rows[-1][0]
+    window = [c for t, c in rows if t >= last - span]
+    return sum(window) / len(window)
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: compare-paper.py RUN_DIR")
@@ -59,6 +76,10 @@ def main():
     stopped = [r for r in sweep if r["state"] == "stopped"]
     rest = stopped + static
     stiff = [r for r in rows if r["kn"] != base_kn]
+    try:
+        hours = stepping_hours(run)
+    except (OSError, ValueError, KeyError) as e:
+        sys.exit(f"compare-paper: {run}: thermo table unreadable ({e})")
 
     def fmt(values, digits=3):
         return ", ".join(f"{v:.{digits}f}" for v in values) if values else "none"
@@ -109,7 +130,20 @@ def main():
         table.append(("n_c at rest", "almost none plastic", fmt([r["n_c"] for r in rest], 4), ""))
     for s in stiff:
         same = [r for r in flowing if r["theta"] == s["theta"]]
-        if same:
+        # Touching pairs need no average, so they compare even a stiff point that never settled.
+        hard = [touching_pairs(p, s["theta"]) for p in
+                sorted(glob.glob(os.path.join(run, f"angle_{s['theta']:05.2f}_stiff*", "thermo.csv")))]
+        soft = touching_pairs(os.path.join(run, "thermo.csv"), s["theta"])
+        if hard and hard[0] is not None and soft:
+            table.append((f"touching pairs at k_n = {s['kn']:g}, {s['theta']:g}° (last 200 τ)",
+                          "fewer (lower z_c)", f"{hard[0]:.0f} against {soft:.0f} "
+                          f"({100 * (hard[0] / soft - 1):+.0f}%)", "yes" if hard[0] < soft else "no"))
+        if s["state"] != "flowing":
+            # No average was taken, so there is no z_c or s_c to judge: say so, not "no".
+            table.append((f"k_n = {s['kn']:g} at {s['theta']:g}° (Fig. 4 *)", "lower z_c and s_c",
+                          f"{s['state']} after {s['t_wait']:g} τ: no average (last block KE "
+                          f"{s['ke']:.3g}, φ {s['phi']:.4f})", "not measured"))
+        elif same:
             ok = s["z_c"] < same[0]["z_c"] and s["s_c"] < same[0]["s_c"]
             table.append((f"k_n = {s['kn']:g} at {s['theta']:g}° (Fig. 4 *)", "lower z_c and s_c",
                           f"z_c {s['z_c']:.3f}, s_c {s['s_c']:.3f} against {same[0]['z_c']:.3f}, {same[0]['s_c']:.3f}",
@@ -125,7 +159,7 @@ def main():
             f"{r['theta']:g}°{' (k_n ' + format(r['kn'], 'g') + ')' if r['kn'] != base_kn else ''} "
             f"KE {100 * r['ke_drift']:+.1f}%, φ {r['phi_drift']:+.4f}" for r in drifts))
     print(f"\nstepping time summed over the run's processes (from the thermo rates; branches that ran "
-          f"side by side count each): {stepping_hours(run):.2f} h; "
+          f"side by side count each): {hours:.2f} h; "
           f"{summary.get('threads', '?')} threads in the last process")
 
 
