@@ -69,6 +69,15 @@ bool mentionsStatic(const nlohmann::json& axes) {
   return false;
 }
 
+// Whether any legend entry of these axes contains `text`.
+bool mentions(const nlohmann::json& axes, const std::string& text) {
+  for (const auto& ax : axes)
+    for (const auto& entry : ax["legend"])
+      if (entry.get<std::string>().find(text) != std::string::npos)
+        return true;
+  return false;
+}
+
 // plot_sweep.main() on `run`, with what each figure shows (kProbe).
 nlohmann::json probeFigures(const fs::path& run) {
   const fs::path probe = freshPath("chute_plot_", "probe.py"), facts = run / "facts.json",
@@ -142,6 +151,25 @@ TEST(PlotSweep, FiguresMarkTheStaticPileTheIsostaticValuesAndTheInsetsAsThePaper
   EXPECT_EQ(js["fig5_pzeta.png"][0]["insets"].size(), 0u);
   EXPECT_TRUE(mentionsStatic(js["fig1_phi_ke.png"]));
   EXPECT_TRUE(mentionsStatic(js["fig4_zc_nc_sc.png"]));
+  EXPECT_TRUE(mentions(js["fig4_zc_nc_sc.png"], "2e+07")) << "the averaged stiff point's star";
+
+  // A stiff point that never became steady has only its last block: marked so in Fig. 1, and
+  // absent from Fig. 4, where it has no contact statistics to show.
+  {
+    std::string table = slurp(run / "sweep.csv");
+    const std::string stiffRow =
+        "21,flowing,300,5,0.1,0.585,0.001,1000,3.6,0.01,0.3,0.001,4.8,0.01,";
+    table.replace(table.find(stiffRow), stiffRow.size(),
+                  "21,unsteady,2000,2.2,nan,0.585,nan,0,nan,nan,nan,nan,nan,nan,");
+    const std::string averaged = slurp(run / "sweep.csv");
+    writeText(run / "sweep.csv", table);
+    const auto open = probeFigures(run);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    EXPECT_TRUE(mentions(open["fig1_phi_ke.png"], "2e+07 mg/d, unsteady (last block)"))
+        << open["fig1_phi_ke.png"].dump();
+    EXPECT_FALSE(mentions(open["fig4_zc_nc_sc.png"], "2e+07")) << open["fig4_zc_nc_sc.png"].dump();
+    writeText(run / "sweep.csv", averaged);
+  }
 
   // A static row without numbers has no arrow to draw, and no legend entry for one.
   std::string table = slurp(run / "sweep.csv");
