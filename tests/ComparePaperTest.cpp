@@ -116,14 +116,41 @@ TEST(ComparePaper, SaysWhereASweepAgreesWithThePaperAndSumsItsSteppingTime) {
             std::string::npos)
       << out;
   EXPECT_NE(rowOf(out, "touching pairs at k_n = 2e+07, 20° (last 200 τ)")
-                .find("| 600 against 800 (-25%) | yes |"),
+                .find("| 600 against 800 (-25%); the stiff point unsteady | yes |"),
             std::string::npos)
       << out;
+  // More pairs is a no; the finished folder is read before a stale running one; a line half
+  // written by a run still going is passed over.
   writeText(run / "angle_20.00_stiff" / "thermo.csv",
-            "step,t,theta,contacts,steps_per_s\n10,300,20,900,0\n20,400,20,900,1000\n");
+            "step,t,theta,contacts,steps_per_s\n10,300,20,900,0\n20,400,20,900,1000\n30,4");
+  writeText(run / "angle_20.00_stiff-running" / "thermo.csv",
+            "step,t,theta,contacts,steps_per_s\n10,300,20,100,0\n");
   ASSERT_EQ(compare(run, out), 0) << out;
   EXPECT_NE(rowOf(out, "touching pairs at k_n = 2e+07, 20° (last 200 τ)")
-                .find("| 900 against 800 (+12%) | no |"),
+                .find("| 900 against 800 (+12%); the stiff point unsteady | no |"),
+            std::string::npos)
+      << out;
+  // While it runs, the running folder is the one there is.
+  fs::rename(run / "angle_20.00_stiff", run / "angle_20.00_stiff.done");
+  ASSERT_EQ(compare(run, out), 0) << out;
+  EXPECT_NE(rowOf(out, "touching pairs at k_n = 2e+07, 20° (last 200 τ)").find("| 100 against 800"),
+            std::string::npos)
+      << out;
+  fs::remove_all(run / "angle_20.00_stiff-running");
+  fs::rename(run / "angle_20.00_stiff.done", run / "angle_20.00_stiff");
+  // A table without a theta column cannot say which rows are the soft angle's: no row.
+  writeText(run / "thermo.csv", "step,t,contacts,steps_per_s\n0,0,9000,0\n1,50,2000,1000\n");
+  ASSERT_EQ(compare(run, out), 0) << out;
+  EXPECT_EQ(out.find("touching pairs"), std::string::npos) << out;
+  // A stiff point that stopped has its averages, so it is judged.
+  std::string stopped = slurp(run / "sweep.csv");
+  const std::string unsteadyRow = "20,unsteady,2000,12,0,0.575,0,0,nan,nan,nan,nan,nan,nan";
+  stopped.replace(stopped.find(unsteadyRow), unsteadyRow.size(),
+                  "21,stopped,2000,1e-9,0,0.575,0,5,5.1,0,0.0,0,7.6,0");
+  writeText(run / "sweep.csv", stopped);
+  ASSERT_EQ(compare(run, out), 0) << out;
+  EXPECT_NE(rowOf(out, "k_n = 2e+07 at 21° (Fig. 4 *)")
+                .find("z_c 5.100, s_c 7.600 against 3.000, 4.050 | no |"),
             std::string::npos)
       << out;
   writeText(run / "thermo.csv", thermo);

@@ -43,7 +43,9 @@ def facts(ax):
                         list(t.xycoords) if isinstance(t.xycoords, tuple) else [t.xycoords]]
                        for t in ax.texts if getattr(t, "arrowprops", None)],
             "legend": [x.get_text() for x in ax.get_legend().get_texts()] if ax.get_legend() else [],
-            "insets": [finite(c.get_xlim()) for c in ax.child_axes]}
+            "insets": [finite(c.get_xlim()) for c in ax.child_axes],
+            "stars": [[finite(l.get_xdata()), str(l.get_markerfacecolor())]
+                      for l in data if l.get_marker() == "*"]}
 json.dump({name: [facts(ax) for ax in fig.axes] for name, fig in saved.items()}, open(out, "w"))
 )";
 
@@ -152,6 +154,7 @@ TEST(PlotSweep, FiguresMarkTheStaticPileTheIsostaticValuesAndTheInsetsAsThePaper
   EXPECT_TRUE(mentionsStatic(js["fig1_phi_ke.png"]));
   EXPECT_TRUE(mentionsStatic(js["fig4_zc_nc_sc.png"]));
   EXPECT_TRUE(mentions(js["fig4_zc_nc_sc.png"], "2e+07")) << "the averaged stiff point's star";
+  EXPECT_EQ(js["fig1_phi_ke.png"][0]["stars"], nlohmann::json::parse(R"([[[21.0], "gold"]])"));
 
   // A stiff point that never became steady has only its last block: marked so in Fig. 1, and
   // absent from Fig. 4, where it has no contact statistics to show.
@@ -168,6 +171,10 @@ TEST(PlotSweep, FiguresMarkTheStaticPileTheIsostaticValuesAndTheInsetsAsThePaper
     EXPECT_TRUE(mentions(open["fig1_phi_ke.png"], "2e+07 mg/d, unsteady (last block)"))
         << open["fig1_phi_ke.png"].dump();
     EXPECT_FALSE(mentions(open["fig4_zc_nc_sc.png"], "2e+07")) << open["fig4_zc_nc_sc.png"].dump();
+    for (const auto& ax : open["fig4_zc_nc_sc.png"])
+      EXPECT_TRUE(ax["stars"].empty()) << ax.dump();
+    for (const auto& ax : open["fig1_phi_ke.png"])
+      EXPECT_EQ(ax["stars"], nlohmann::json::parse(R"([[[21.0], "none"]])")) << ax.dump();
     writeText(run / "sweep.csv", averaged);
   }
 

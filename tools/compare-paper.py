@@ -15,7 +15,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from sweep_rows import bulk_ke  # noqa: E402
+from sweep_rows import angle_folder, bulk_ke  # noqa: E402
 
 
 def rows_of(run):
@@ -36,7 +36,10 @@ def stepping_hours(run):
         with open(path) as f:
             previous = None
             for r in csv.DictReader(f):
-                step, rate = int(r["step"]), float(r["steps_per_s"])
+                try:
+                    step, rate = int(r["step"]), float(r["steps_per_s"])
+                except (TypeError, ValueError):
+                    continue  # a line half written by a branch still running
                 if previous is not None and rate > 0 and step > previous:
                     seconds += (step - previous) / rate
                 previous = step
@@ -45,13 +48,21 @@ def stepping_hours(run):
 
 def touching_pairs(path, theta, span=200.0):
     """Mean touching pairs (bed included) over the last `span` tau of a thermo table's rows at
-    `theta`, or None if it has no such rows or no contacts column."""
+    `theta`, or None if it has no such rows or no t, theta or contacts column."""
+    rows = []
     try:
         with open(path) as f:
-            rows = [(float(r["t"]), float(r["contacts"])) for r in csv.DictReader(f)
-                    if "contacts" in r and "t" in r
-                    and abs(float(r.get("theta", theta)) - theta) < 1e-9]
-    except (OSError, ValueError, KeyError, TypeError):
+            table = csv.DictReader(f)
+            if not {"t", "theta", "contacts"} <= set(table.fieldnames or []):
+                return None
+            for r in table:
+                try:
+                    t, th, c = float(r["t"]), float(r["theta"]), float(r["contacts"])
+                except (TypeError, ValueError):
+                    continue  # a line half written by a run still going
+                if abs(th - theta) < 1e-9:
+                    rows.append((t, c))
+    except OSError:
         return None
     if not rows:
         return None
@@ -78,7 +89,7 @@ def main():
     stiff = [r for r in rows if r["kn"] != base_kn]
     try:
         hours = stepping_hours(run)
-    except (OSError, ValueError, KeyError) as e:
+    except (OSError, ValueError, KeyError, TypeError) as e:
         sys.exit(f"compare-paper: {run}: thermo table unreadable ({e})")
 
     def fmt(values, digits=3):
@@ -130,15 +141,23 @@ def main():
         table.append(("n_c at rest", "almost none plastic", fmt([r["n_c"] for r in rest], 4), ""))
     for s in stiff:
         same = [r for r in flowing if r["theta"] == s["theta"]]
-        # Touching pairs need no average, so they compare even a stiff point that never settled.
-        hard = [touching_pairs(p, s["theta"]) for p in
-                sorted(glob.glob(os.path.join(run, f"angle_{s['theta']:05.2f}_stiff*", "thermo.csv")))]
-        soft = touching_pairs(os.path.join(run, "thermo.csv"), s["theta"])
-        if hard and hard[0] is not None and soft:
+        averaged = math.isfinite(s["z_c"]) and math.isfinite(s["s_c"])
+        # Touching pairs need no steady state, so they compare even a stiff point that never
+        # settled. The stiff folder is renamed when done; the soft rows are in the angle's own
+        # folder for a branch, else in the sweep's table.
+        hard = next((touching_pairs(os.path.join(angle_folder(run, s, stiff=True) + end, "thermo.csv"),
+                                    s["theta"]) for end in ("", "-running")
+                     if os.path.isdir(angle_folder(run, s, stiff=True) + end)), None)
+        soft = next((v for v in [touching_pairs(os.path.join(angle_folder(run, r), "thermo.csv"),
+                                                r["theta"]) for r in same]
+                     + [touching_pairs(os.path.join(run, "thermo.csv"), s["theta"])] if v), None)
+        if hard is not None and soft:
             table.append((f"touching pairs at k_n = {s['kn']:g}, {s['theta']:g}° (last 200 τ)",
-                          "fewer (lower z_c)", f"{hard[0]:.0f} against {soft:.0f} "
-                          f"({100 * (hard[0] / soft - 1):+.0f}%)", "yes" if hard[0] < soft else "no"))
-        if s["state"] != "flowing":
+                          "fewer (lower z_c)", f"{hard:.0f} against {soft:.0f} "
+                          f"({100 * (hard / soft - 1):+.0f}%)"
+                          + ("" if averaged else f"; the stiff point {s['state']}"),
+                          "yes" if hard < soft else "no"))
+        if not averaged:
             # No average was taken, so there is no z_c or s_c to judge: say so, not "no".
             table.append((f"k_n = {s['kn']:g} at {s['theta']:g}° (Fig. 4 *)", "lower z_c and s_c",
                           f"{s['state']} after {s['t_wait']:g} τ: no average (last block KE "

@@ -3,7 +3,8 @@
 P(f) with its small-force inset (fig2), g(r) with the second-peak inset (fig3), n_c, z_c, s_c
 against theta with the isostatic values (fig4) and P(zeta) (fig5), as RUN_DIR/fig*.png.
 The stiff point (the sweep.csv row whose kn differs from the sweep's, paper Fig. 4 "*") is drawn
-as a star in fig1 and fig4; one that never became steady, open and in fig1 only. As in the paper, the static pile (theta taken down to 0 from the
+as a star in fig1 and fig4; one without an average (unsteady: its last block only) is an open
+star in fig1 and absent from fig4. As in the paper, the static pile (theta taken down to 0 from the
 stopped state) is not a point at theta = 0 but a dashed arrow at the edge of fig1 and fig4, so
 that the axis spans the angles measured on the incline. Folders of branches still running are
 left out."""
@@ -97,7 +98,7 @@ def main():
     stiff_label = f"$k_n$ = {num(stiff[0]['kn']):.0e} mg/d" if stiff else ""
     # A stiff point that never became steady has its last block only: open in fig1, absent from
     # fig4 (it has no contact statistics).
-    stiff_open = [r for r in stiff if r["state"] != "flowing"]
+    stiff_open = [r for r in stiff if not math.isfinite(num(r.get("z_c")))]
     stiff = [r for r in stiff if r not in stiff_open]
 
     fig, ax = plt.subplots(2, 1, figsize=(5, 6), sharex=True)
@@ -121,7 +122,8 @@ def main():
         ax[1].plot(column(stiff, "theta"), [bulk_ke(run, r, stiff=True)[0] for r in stiff], **star)
     if stiff_open:
         ax[0].plot(column(stiff_open, "theta"), column(stiff_open, "phi"),
-                   label=f"{stiff_label}, unsteady (last block)", **dict(star, mfc="none"))
+                   label=f"{stiff_label}, {stiff_open[0]['state']} (last block)",
+                   **dict(star, mfc="none"))
         ax[1].plot(column(stiff_open, "theta"),
                    [bulk_ke(run, r, stiff=True)[0] for r in stiff_open], **dict(star, mfc="none"))
     incline_range(ax[0], column(incline, "theta"))
