@@ -145,12 +145,14 @@ def main():
         # Touching pairs need no steady state, so they compare even a stiff point that never
         # settled. The stiff folder is renamed when done; the soft rows are in the angle's own
         # folder for a branch, else in the sweep's table.
-        hard = next((touching_pairs(os.path.join(angle_folder(run, s, stiff=True) + end, "thermo.csv"),
-                                    s["theta"]) for end in ("", "-running")
-                     if os.path.isdir(angle_folder(run, s, stiff=True) + end)), None)
-        soft = next((v for v in [touching_pairs(os.path.join(angle_folder(run, r), "thermo.csv"),
-                                                r["theta"]) for r in same]
-                     + [touching_pairs(os.path.join(run, "thermo.csv"), s["theta"])] if v), None)
+        stiff_dir = angle_folder(run, s, stiff=True)
+        if not os.path.isdir(stiff_dir):
+            stiff_dir += "-running"
+        hard = touching_pairs(os.path.join(stiff_dir, "thermo.csv"), s["theta"])
+        soft_tables = [os.path.join(angle_folder(run, r), "thermo.csv") for r in same]
+        soft = next((v for v in (touching_pairs(p, s["theta"])
+                                 for p in soft_tables + [os.path.join(run, "thermo.csv")]) if v),
+                    None)
         if hard is not None and soft:
             table.append((f"touching pairs at k_n = {s['kn']:g}, {s['theta']:g}° (last 200 τ)",
                           "fewer (lower z_c)", f"{hard:.0f} against {soft:.0f} "
