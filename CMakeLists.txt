@@ -55,16 +55,24 @@ target_link_libraries(chute_core
   PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
          PkgConfig::TOMLPP PkgConfig::FFTW3 chute_tuning
   PRIVATE chute_warnings)
-target_compile_definitions(chute_core PUBLIC CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             CHUTE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(chute_core PUBLIC CHUTE_VERSION="${PROJECT_VERSION}")
 
+# The app layer (commands, sessions, in-run analysis, plotting) as a library, so that tests and
+# benchmarks use the same code as the program; main.cpp alone makes the executable.
 file(GLOB CHUTE_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/app/*.cpp)
-add_executable(chute ${CHUTE_APP_SOURCES})
-target_link_libraries(chute PRIVATE chute_core CLI11::CLI11 chute_warnings)
+list(FILTER CHUTE_APP_SOURCES EXCLUDE REGEX "/src/app/main\\.cpp$")
+add_library(chute_app STATIC ${CHUTE_APP_SOURCES})
+target_link_libraries(chute_app PUBLIC chute_core CLI11::CLI11 PRIVATE chute_warnings)
+add_executable(chute ${PROJECT_SOURCE_DIR}/src/app/main.cpp)
+target_link_libraries(chute PRIVATE chute_app chute_warnings)
 
 if(CHUTE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # The layer order of docs/architecture.md: no folder includes one above it.
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME layers COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check-layers.py
+                                 ${PROJECT_SOURCE_DIR})
 endif()
 if(CHUTE_BUILD_BENCH)
   add_subdirectory(bench)

@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "config/RunConfig.hpp"
-#include "setup/InitialState.hpp"
+#include "app/InitialState.hpp"
 
 namespace chute::bench {
 

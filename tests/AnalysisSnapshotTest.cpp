@@ -14,7 +14,7 @@
 #include "TestSystems.hpp"
 #include "analysis/Analysis.hpp"
 #include "analysis/AnalysisReport.hpp"
-#include "analysis/Snapshot.hpp"
+#include "sim/Snapshot.hpp"
 #include "io/ContactDumpWriter.hpp"
 #include "io/DumpWriter.hpp"
 #include "io/SnapshotReader.hpp"

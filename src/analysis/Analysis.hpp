@@ -10,7 +10,7 @@
 #include "analysis/ContactStatistics.hpp"
 #include "analysis/DepthProfiles.hpp"
 #include "analysis/PairCorrelation.hpp"
-#include "analysis/Snapshot.hpp"
+#include "sim/Snapshot.hpp"
 #include "analysis/StructureFactor.hpp"
 
 namespace chute {

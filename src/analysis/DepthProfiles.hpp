@@ -11,7 +11,7 @@
 #include "analysis/Binning.hpp"
 #include "analysis/BlockAverage.hpp"
 #include "analysis/PileGeometry.hpp"
-#include "analysis/Snapshot.hpp"
+#include "sim/Snapshot.hpp"
 
 namespace chute {
 

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "analysis/AnalysisParams.hpp"
-#include "analysis/Snapshot.hpp"
+#include "sim/Snapshot.hpp"
 
 namespace chute {
 

@@ -8,7 +8,7 @@
 #include "analysis/AnalysisParams.hpp"
 #include "analysis/Binning.hpp"
 #include "analysis/BlockAverage.hpp"
-#include "analysis/Snapshot.hpp"
+#include "sim/Snapshot.hpp"
 
 namespace chute {
 

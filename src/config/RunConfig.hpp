@@ -51,7 +51,7 @@ SavedSettings settingsFromToml(const std::string& toml, const std::string& file)
 Settings stiffSettings(const Settings& sweep);
 // The stiff point's time step: dt sqrt(kn / stiff_kn).
 double stiffTimeStep(double dt, double kn, double stiffKn);
-// Whether the cell list accepts side as lx or ly: MortonCellList::kMinCellsAcross cells of
+// Whether the cell list accepts side as lx or ly: CellList::kMinCellsAcross cells of
 // side d + skin, so that no pair is seen twice through the periodic images. The test is the
 // cell list's own, so that a box the settings pass never fails there.
 bool fitsCellList(double side, double skin);

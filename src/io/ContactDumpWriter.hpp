@@ -5,7 +5,7 @@
 #include <fstream>
 #include <string>
 
-#include "analysis/Snapshot.hpp"
+#include "sim/Snapshot.hpp"
 
 namespace chute {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "model/Units.hpp"
-#include "neighbours/MortonCellList.hpp"
+#include "neighbours/CellList.hpp"
 #include "neighbours/VerletList.hpp"
 
 namespace chute {
@@ -26,7 +26,7 @@ double buildRoughBed(const RoughBedParams& p, const PeriodicBox& box, Random& rn
 
   // Push overlapping pairs apart (half the overlap each, under-relaxed) until the largest
   // overlap is below 1% of d: a soft-sphere energy minimisation by steepest descent.
-  MortonCellList cells;
+  CellList cells(CellOrder::Rows);
   VerletList list;
   std::vector<double> mx(count), my(count), mz(count);
   for (int iter = 0; iter < 5000; ++iter) {

@@ -5,11 +5,11 @@
 #include <cmath>
 
 #include "analysis/Analysis.hpp"
-#include "analysis/InRunAnalysis.hpp"
-#include "analysis/Snapshot.hpp"
+#include "app/InRunAnalysis.hpp"
+#include "sim/Snapshot.hpp"
 #include "config/RunConfig.hpp"
 #include "model/Units.hpp"
-#include "setup/InitialState.hpp"
+#include "app/InitialState.hpp"
 #include "sim/Simulation.hpp"
 
 using namespace chute;

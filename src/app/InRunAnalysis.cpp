@@ -1,9 +1,8 @@
 // Sampling a run for the analysis: dump frames for later, accumulation for now.
-#include "analysis/InRunAnalysis.hpp"
+#include "app/InRunAnalysis.hpp"
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -52,15 +51,6 @@ std::string InRunAnalysis::finish() {
   };
   writeAnalysisReport(dir_, r, source);
   return analysisSummaryText(r) + fmt::format("analysis: CSVs and {} in {}\n", kAnalysisJson, dir_);
-}
-
-bool drawAnalysisPlots(const std::string& runDir) {
-  const std::string script = std::string(CHUTE_SOURCE_DIR) + "/tools/plot_analysis.py";
-  if (!std::filesystem::exists(script))
-    return false;
-  const std::string cmd =
-      fmt::format("/usr/bin/python3 '{}' '{}' > /dev/null 2>&1", script, runDir);
-  return std::system(cmd.c_str()) == 0;
 }
 
 } // namespace chute

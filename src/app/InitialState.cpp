@@ -1,5 +1,5 @@
 // Bed + pile construction from one seeded generator, or reading the init file.
-#include "setup/InitialState.hpp"
+#include "app/InitialState.hpp"
 
 #include <stdexcept>
 

@@ -44,8 +44,4 @@ private:
 // The analysis definitions a run's settings imply (the bulk region of bulk_bottom/bulk_top).
 AnalysisParams analysisParamsFor(const RunConfig& cfg);
 
-// Runs tools/plot_analysis.py on a run folder when /usr/bin/python3 and matplotlib exist.
-// Returns false (and draws nothing) otherwise.
-bool drawAnalysisPlots(const std::string& runDir);
-
 } // namespace chute

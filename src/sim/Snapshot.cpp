@@ -1,5 +1,5 @@
 // Copying a simulation state into a snapshot; the force split reads the pair force arrays only.
-#include "analysis/Snapshot.hpp"
+#include "sim/Snapshot.hpp"
 
 #include <algorithm>
 #include <numeric>
