@@ -1,10 +1,10 @@
 // Benchmark-only ways of summing pair forces onto particles, the baselines the production
-// block-owned sum (kernels/PairForces) must beat. None is used by the program.
+// block-owned sum (kernels/BlockedKernel.cpp) must beat. None is used by the program.
 #pragma once
 
 #include <vector>
 
-#include "kernels/PairForces.hpp"
+#include "kernels/ContactKernel.hpp"
 #include "neighbours/ContactHistory.hpp"
 
 namespace chute::bench {

@@ -5,7 +5,8 @@
 
 #include "AccumulationBaselines.hpp"
 #include "BenchmarkStates.hpp"
-#include "kernels/PairForces.hpp"
+#include "FlatKernel.hpp"
+#include "kernels/ContactKernel.hpp"
 
 #include <cmath>
 
@@ -89,8 +90,10 @@ void BM_FullStepReorderEvery(benchmark::State& state) {
 
 void BM_PairKernel(benchmark::State& state) {
   KernelInputs in;
+  bench::FlatScratch flat;
   for (auto _ : state) {
-    computePairForces(in.law, in.store, in.box(), in.sim.pairs(), in.history, in.pairs);
+    bench::computePairForces(in.law, in.store, in.box(), in.sim.pairs(), in.history, in.pairs,
+                             flat);
     benchmark::DoNotOptimize(in.pairs.fx.data());
   }
   setCounters(state, in.sim, 1);
@@ -101,11 +104,13 @@ void BM_ContactForcesPrecision(benchmark::State& state) {
   const bool single = state.range(0) != 0;
   KernelInputs in;
   for (auto _ : state) {
+    in.pairs.resize(in.sim.pairs().size());
     if (single)
-      computeContactForcesFloatLaw(in.law, in.store, in.box(), in.sim.pairs(), in.history,
-                                   in.pairs);
+      blockedContactForces<float>(in.law, in.store, in.box(), in.sim.pairs(), in.history,
+                                  in.pairs, nullptr);
     else
-      computeContactForces(in.law, in.store, in.box(), in.sim.pairs(), in.history, in.pairs);
+      blockedContactForces<double>(in.law, in.store, in.box(), in.sim.pairs(), in.history,
+                                   in.pairs, nullptr);
     benchmark::DoNotOptimize(in.store.fx.data());
   }
   setCounters(state, in.sim, 1);
@@ -122,12 +127,14 @@ void BM_ContactForces(benchmark::State& state) {
   KernelInputs in(static_cast<int>(state.range(1)));
   const VerletList& list = in.sim.pairs();
   bench::PrivateArrays scratch;
+  bench::FlatScratch flat;
   const bench::GatherIndex index = bench::buildGatherIndex(list, in.store.size());
   const auto sum = [&](const ContactLaw& law, ContactHistory& history) {
     if (kind == Accumulation::Owned) {
-      computeContactForces(law, in.store, in.box(), list, history, in.pairs);
+      computeContactForces(ContactKernel::Blocked, law, in.store, in.box(), list, history,
+                           in.pairs);
     } else {
-      computePairForces(law, in.store, in.box(), list, history, in.pairs);
+      bench::computePairForces(law, in.store, in.box(), list, history, in.pairs, flat);
       if (kind == Accumulation::Atomic)
         bench::accumulateAtomic(list, in.pairs, in.store);
       else if (kind == Accumulation::ThreadPrivate)
@@ -146,7 +153,8 @@ void BM_ContactForces(benchmark::State& state) {
   sum(in.setupLaw, h0);
   ParticleStore expected = in.sim.particles();
   PairForceArrays scratchPairs;
-  computeContactForces(in.setupLaw, expected, in.box(), list, h1, scratchPairs);
+  computeContactForces(ContactKernel::Blocked, in.setupLaw, expected, in.box(), list, h1,
+                       scratchPairs);
   double worst = 0.0;
   for (std::size_t k = 0; k < in.store.size(); ++k)
     worst = std::max({worst, std::abs(in.store.fx[k] - expected.fx[k]),
@@ -161,7 +169,7 @@ void BM_ContactForces(benchmark::State& state) {
 void BM_NeighbourBuild(benchmark::State& state) {
   KernelInputs in(static_cast<int>(state.range(0)));
   const double cutoff = 1.0 + in.sim.params().skin;
-  MortonCellList cells;
+  CellList cells(CellOrder::Rows);
   cells.sortAndBin(in.store, in.box(), cutoff);
   VerletList list;
   for (auto _ : state) {
@@ -177,7 +185,7 @@ void reorder(benchmark::State& state, CellOrder order) {
   const Simulation sim = bench::tiledFlow(1, 1, 1, order);
   const ParticleStore moved = sim.particles();
   ParticleStore store;
-  MortonCellList cells(order);
+  CellList cells(order);
   for (auto _ : state) {
     state.PauseTiming();
     store = moved;

@@ -1,7 +1,9 @@
-// The hot loop of the force computation: per-pair contact forces evaluated with SIMD and summed
-// onto the particles block by block.
+// The kernel boundary: what every contact-force kernel computes, the per-pair arrays it leaves
+// for the analysis, and the one call that the simulation makes.
 #pragma once
 
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #include "model/ExternalForce.hpp"
@@ -14,47 +16,51 @@
 namespace chute {
 
 // The force on i[k] and the torque on each member of every touching pair k of the last
-// evaluation, stored compactly: pair k's entry is position[k], meaningful only where flag[k] is
-// 1 (the pair touches). active[position[k]] == k for a touching pair.
+// evaluation, stored compactly: for every list pair k, flag[k] is 1 where the pair touches, and
+// then entry position[k] of fx .. tz is its force and torque. `active` and `blockTouching` are a
+// kernel's own scratch, kept between steps so that the hot path allocates nothing.
 struct PairForceArrays {
   AlignedVector<double> fx, fy, fz, tx, ty, tz;
-  // Scratch kept between steps so the hot path allocates nothing.
   AlignedVector<std::uint32_t> active, flag, position;
-  std::vector<std::uint32_t> blockTouching; // touching pairs per block
+  std::vector<std::uint32_t> blockTouching;
   std::size_t touchingPairs = 0;
-  // Scratch of the benchmarks' flat evaluation (computePairForces) alone.
-  AlignedVector<std::uint32_t> flatCandidates;
-  std::vector<std::uint32_t> flatOffsets;
   void resize(std::size_t pairs);
   std::size_t bytes() const {
-    return heapBytes(fx, fy, fz, tx, ty, tz, active, flag, position, blockTouching, flatCandidates,
-                     flatOffsets);
+    return heapBytes(fx, fy, fz, tx, ty, tz, active, flag, position, blockTouching);
   }
 };
 
-// The contact forces of a step: evaluates the law for every pair, advances its history, stores
-// each touching pair's force in `pairs`, and overwrites store.f and store.t with their sums.
-// The sum follows the list's blocks (see VerletList): a thread adds only to the particles of the
-// block it holds, without atomics, and each particle adds its pairs in an order fixed by the
-// list, the same for any thread count. The law runs as a SIMD loop over a block's touching
-// pairs; the sum onto particles is a plain loop, because on AVX2 (no scatter instruction) a SIMD
-// scatter over conflict-free colour groups measured slower (BM_ContactForces, README).
-// With `external`, each block then adds the external forces of its particles (gravity, damping,
-// the plate: ExternalForce) in the same pass, so that store.f and store.t hold the total.
-void computeContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
+// The kernels behind the boundary. Every kernel meets the same contract (below) and is tested
+// against the reference at every thread count (tests/ContactKernelTest.cpp).
+enum class ContactKernel {
+  Blocked,   // production: SIMD law per block of the list, atomic-free block sum
+  Reference, // the test oracle: one plain serial loop over the list in pair order
+};
+std::string_view kernelName(ContactKernel k);
+std::optional<ContactKernel> kernelNamed(std::string_view name);
+
+// The contact forces of a step. For every pair of the list the law is evaluated on its history,
+// which is advanced (unless law.advance is 0, the set-up pass) or reset where the pair no longer
+// touches; each touching pair's force is stored in `pairs`, and store.f and store.t are
+// overwritten with the sums over each particle's pairs. With `external`, each particle's
+// external forces (gravity, damping, the plate: ExternalForce) are then added, so that store.f
+// and store.t hold the total. Every kernel gives the same history and pair forces bit for bit;
+// the sums may differ in the last bits between kernels (their order differs), but each kernel's
+// are the same for any thread count.
+void computeContactForces(ContactKernel kernel, const ContactLaw& law, ParticleStore& store,
+                          const PeriodicBox& box, const VerletList& list, ContactHistory& history,
+                          PairForceArrays& pairs, const ExternalForce* external = nullptr);
+
+// The production kernel (kernels/BlockedKernel.cpp) with the law in precision Real: double for
+// the program; float only in bench/ (the mixed-precision study).
+template <class Real>
+void blockedContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& pairs,
-                          const ExternalForce* external = nullptr);
+                          const ExternalForce* external);
 
-// The mixed-precision study: separations and all sums in double, the law itself in float.
-// Benchmarked only (BM_ContactForcesPrecision: about 3% faster, so not adopted and not used by
-// the program).
-void computeContactForcesFloatLaw(const ContactLaw& law, ParticleStore& store,
-                                  const PeriodicBox& box, const VerletList& list,
-                                  ContactHistory& history, PairForceArrays& pairs);
-
-// The same evaluation without the sum onto particles (store is only read), so that benchmarks
-// can time other ways of summing; the program does not use it.
-void computePairForces(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
-                       const VerletList& list, ContactHistory& history, PairForceArrays& pairs);
+// The reference kernel (kernels/ReferenceKernel.cpp).
+void referenceContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
+                            const VerletList& list, ContactHistory& history,
+                            PairForceArrays& pairs, const ExternalForce* external);
 
 } // namespace chute

@@ -93,7 +93,7 @@ TEST(NeighbourList, HoldsExactlyThePairsWithinTheCutoff) {
     const double cutoff = 1.1;
     ParticleStore pile = test::densePile().particles();
     const PeriodicBox box = test::densePile().params().box;
-    MortonCellList cells(cellOrder);
+    CellList cells(cellOrder);
     VerletList list;
     cells.sortAndBin(pile, box, cutoff);
     list.build(pile, box, cells, cutoff);
@@ -138,7 +138,7 @@ TEST(NeighbourList, OneCellListServesTallerAndShorterPilesAtEveryThreadCount) {
     SCOPED_TRACE(cellOrder == CellOrder::Rows ? "row order" : "Morton order");
     const double cutoff = 1.1;
     const PeriodicBox narrow{3.4, 3.35};
-    MortonCellList cells(cellOrder);
+    CellList cells(cellOrder);
     VerletList list;
     std::mt19937 rng(5);
     for (const double height : {6.0, 14.0, 3.0}) {
@@ -268,11 +268,11 @@ TEST(NeighbourList, ForcesAndHistoryFollowParticlesThroughAShuffle) {
 }
 
 TEST(NeighbourList, MortonCodeInterleavesBits) {
-  EXPECT_EQ(MortonCellList::mortonCode(1, 0, 0), 1u);
-  EXPECT_EQ(MortonCellList::mortonCode(0, 1, 0), 2u);
-  EXPECT_EQ(MortonCellList::mortonCode(0, 0, 1), 4u);
-  EXPECT_EQ(MortonCellList::mortonCode(3, 0, 0), 9u);
-  EXPECT_EQ(MortonCellList::mortonCode(2, 2, 2), 56u);
+  EXPECT_EQ(CellList::mortonCode(1, 0, 0), 1u);
+  EXPECT_EQ(CellList::mortonCode(0, 1, 0), 2u);
+  EXPECT_EQ(CellList::mortonCode(0, 0, 1), 4u);
+  EXPECT_EQ(CellList::mortonCode(3, 0, 0), 9u);
+  EXPECT_EQ(CellList::mortonCode(2, 2, 2), 56u);
 }
 
 // The reorder against a plain sort by (rank of the cell: its Morton code, or its row-major index
@@ -282,7 +282,7 @@ TEST(NeighbourList, MortonCodeInterleavesBits) {
 static void expectSortedByCellRankThenId(CellOrder order) {
   const double cutoff = 1.1;
   std::mt19937 rng(11);
-  MortonCellList cells(order);
+  CellList cells(order);
   for (const auto& [box, height] : std::vector<std::pair<PeriodicBox, double>>{{{6.9, 5.6}, 4.0},
                                                                                {{6.9, 5.6}, 19.0},
                                                                                {{6.9, 5.6}, 2.5},
@@ -307,7 +307,7 @@ static void expectSortedByCellRankThenId(CellOrder order) {
       const std::uint64_t rank =
           order == CellOrder::Rows
               ? static_cast<std::uint64_t>(cx + nx * (cy + static_cast<std::int64_t>(ny) * cz))
-              : MortonCellList::mortonCode(cx, cy, cz);
+              : CellList::mortonCode(cx, cy, cz);
       expected.emplace_back(rank, gas.id[k], std::array<int, 3>{cx, cy, cz});
     }
     std::sort(expected.begin(), expected.end());
@@ -345,7 +345,7 @@ TEST(NeighbourList, ANonFinitePositionAnywhereIsABlowUp) {
     for (int k = 0; k < 300; ++k)
       gas.add(k, ParticleType::Mobile, 0.02 * k, 0.015 * k, 0.01 * k);
     (coordinate == 0 ? gas.x : coordinate == 1 ? gas.y : gas.z)[157] = std::nan("");
-    MortonCellList cells;
+    CellList cells(CellOrder::Rows);
     try {
       cells.sortAndBin(gas, box, 1.1);
       ADD_FAILURE() << "a NaN in coordinate " << coordinate << " was not caught";
@@ -370,7 +370,7 @@ TEST(NeighbourList, ASpanNeedingTooManyCellsPerSphereIsABlowUp) {
   // 64 * 300 + 2^20 = 1 067 776 cells, 35 592.5 layers of 30, a span of 39 152 d: 3.9e4 d
   // (1 063 636 cells) is within only because of the 64 cells per sphere, 3.93e4 d is beyond.
   ParticleStore within = pileWithOneAt(3.9e4), beyond = pileWithOneAt(3.93e4);
-  MortonCellList cells;
+  CellList cells(CellOrder::Rows);
   EXPECT_NO_THROW(cells.sortAndBin(within, box, 1.1));
   try {
     cells.sortAndBin(beyond, box, 1.1);
@@ -482,7 +482,7 @@ TEST(ContactKernel, SetupPassLeavesTheHistoryBitForBitAndAStepAdvancesIt) {
   ParticleStore store = pile.particles();
   ContactHistory history = pile.history();
   PairForceArrays pairs;
-  computeContactForces(step.setupPass(), store, pile.params().box, pile.pairs(), history, pairs);
+  computeContactForces(ContactKernel::Blocked, step.setupPass(), store, pile.params().box, pile.pairs(), history, pairs);
   EXPECT_EQ(history.sx, pile.history().sx);
   EXPECT_EQ(history.sy, pile.history().sy);
   EXPECT_EQ(history.sz, pile.history().sz);
@@ -496,7 +496,7 @@ TEST(ContactKernel, SetupPassLeavesTheHistoryBitForBitAndAStepAdvancesIt) {
 
   // The law of a time step, from the same state, moves on the springs of the contacts whose
   // surfaces move against each other.
-  computeContactForces(step, store, pile.params().box, pile.pairs(), history, pairs);
+  computeContactForces(ContactKernel::Blocked, step, store, pile.params().box, pile.pairs(), history, pairs);
   std::size_t moved = 0;
   for (std::size_t k = 0; k < history.sx.size(); ++k)
     moved += history.sx[k] != pile.history().sx[k] ? 1 : 0;
@@ -518,7 +518,7 @@ TEST(NeighbourList, TheSmallestBoxTheSettingsAcceptIsOneTheCellListBins) {
     ASSERT_FALSE(fitsCellList(below, skin)) << "skin " << skin;
     ParticleStore one;
     one.add(0, ParticleType::Mobile, 0.5, 0.5, 0.5);
-    MortonCellList cells;
+    CellList cells(CellOrder::Rows);
     EXPECT_NO_THROW(cells.sortAndBin(one, PeriodicBox{side, side}, cell)) << "skin " << skin;
     EXPECT_EQ(cells.nx(), 3);
     EXPECT_THROW(cells.sortAndBin(one, PeriodicBox{below, side}, cell), std::invalid_argument)

@@ -2,10 +2,22 @@
 # Performance-regression gate: counts the instructions of 200 steps of a dense flowing pile under
 # callgrind (exactly repeatable on a busy machine) and fails when they exceed the committed
 # baseline by more than the allowed fraction.
-# Usage: tools/perf-gate.sh [CHUTE_BINARY] [--update]   (default binary: build/chute)
+# Usage: tools/perf-gate.sh [CHUTE_BINARY] [--update | --set KEY=VALUE ...]
+#   (default binary: build/chute; the --set settings apply to the measured steps only)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin="${1:-build/chute}"
+shift || true
+update=false
+extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --update) update=true; shift ;;
+    --set) [ $# -ge 2 ] || { echo "perf gate: --set needs KEY=VALUE" >&2; exit 2; }
+           extra+=(--set "$2"); shift 2 ;;
+    *) echo "perf gate: unknown argument '$1' (expected --update or --set KEY=VALUE)" >&2; exit 2 ;;
+  esac
+done
 baseline=bench/perf-baseline.txt
 allowed=0.05
 work=$(mktemp -d)
@@ -16,13 +28,14 @@ OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set n=2000 --set lx=10 --set l
   --set dump_every=0 --out "$work/state" > /dev/null
 OMP_NUM_THREADS=1 valgrind --tool=callgrind --callgrind-out-file="$work/cg.out" \
   --toggle-collect='chute::Simulation::step()' "$bin" run --quiet --no-plots \
-  --set init="$work/state/final.data" --set time=0.02 --set dump_every=0 --out "$work/gate" \
+  --set init="$work/state/final.data" --set time=0.02 --set dump_every=0 ${extra[@]+"${extra[@]}"} \
+  --out "$work/gate" \
   > /dev/null 2> "$work/valgrind.log"
 ir=$(grep -E "Collected :" "$work/valgrind.log" | awk '{print $NF}')
 particles=$(grep -cE '^[0-9]+ [12] ' "$work/state/final.data")
 per=$(awk -v ir="$ir" -v n="$particles" 'BEGIN { printf "%.1f", ir / (200 * n) }')
 echo "perf gate: $ir instructions in 200 steps of $particles spheres = $per per particle-step"
-if [ "${2:-}" = "--update" ]; then
+if $update; then
   echo "$per" > "$baseline"
   echo "perf gate: baseline updated to $per"
   exit 0

@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "model/Units.hpp"
-#include "neighbours/MortonCellList.hpp"
+#include "neighbours/CellList.hpp"
 
 namespace chute {
 
@@ -31,6 +31,7 @@ RunConfig RunConfig::from(Settings& s) {
   c.sim.skin = s.real("skin");
   c.sim.reorderEvery = static_cast<int>(s.integer("reorder_every"));
   c.sim.cellOrder = s.text("cell_order") == "rows" ? CellOrder::Rows : CellOrder::Morton;
+  c.sim.kernel = *kernelNamed(s.text("kernel"));
   c.sim.globalDamping = s.real("damping");
   c.bed.thickness = s.real("bed_thickness");
   c.bed.packingFraction = s.real("bed_phi");
@@ -113,13 +114,13 @@ RunConfig RunConfig::from(Settings& s) {
 }
 
 bool fitsCellList(double side, double skin) {
-  return MortonCellList::cellsAcross(side, kDiameter + skin) >= MortonCellList::kMinCellsAcross;
+  return CellList::cellsAcross(side, kDiameter + skin) >= CellList::kMinCellsAcross;
 }
 
 double minBoxSide(double skin) {
   // 3 (1 + skin) rounded may fall a hair either side of the cell list's own division: step to
   // the exact edge.
-  double side = MortonCellList::kMinCellsAcross * (kDiameter + skin);
+  double side = CellList::kMinCellsAcross * (kDiameter + skin);
   while (!fitsCellList(side, skin))
     side = std::nextafter(side, 2.0 * side);
   while (fitsCellList(std::nextafter(side, 0.0), skin))

@@ -45,6 +45,10 @@ std::vector<SettingSpec> makeSpecs() {
        "order of the cells in memory at a reorder: morton (Z-order curve) or rows (row-major: x "
        "fastest, then y, then z)",
        0, 0, false, {"morton", "rows"}},
+      {"kernel", K::Choice, "blocked", "",
+       "contact-force kernel: blocked (production) or reference (the plain serial test oracle: "
+       "slower, the same physics to round-off)",
+       0, 0, false, {"blocked", "reference"}},
       {"seed", K::Integer, "1", "", "seed of the one random generator", 0, 9.0e15},
       {"bed_thickness", K::Real, "1.2", "d", "thickness of the rough frozen bed", 0, 20, true},
       {"bed_phi", K::Real, "0.6", "", "packing fraction the bed is cut from", 0.05, 0.64},

@@ -1,5 +1,5 @@
 // Cell binning of the particle store, sorted row by row or along the Morton curve.
-#include "neighbours/MortonCellList.hpp"
+#include "neighbours/CellList.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,17 +26,17 @@ std::uint64_t spreadBits(std::uint64_t v) {
 }
 } // namespace
 
-std::uint64_t MortonCellList::mortonCode(std::uint32_t cx, std::uint32_t cy, std::uint32_t cz) {
+std::uint64_t CellList::mortonCode(std::uint32_t cx, std::uint32_t cy, std::uint32_t cz) {
   return spreadBits(cx) | spreadBits(cy) << 1 | spreadBits(cz) << 2;
 }
 
-void MortonCellList::cellOf(double x, double y, double z, int& cx, int& cy, int& cz) const {
+void CellList::cellOf(double x, double y, double z, int& cx, int& cy, int& cz) const {
   cx = std::min(nx_ - 1, static_cast<int>(x / wx_));
   cy = std::min(ny_ - 1, static_cast<int>(y / wy_));
   cz = std::clamp(static_cast<int>((z - zlo_) / wz_), 0, nz_ - 1);
 }
 
-void MortonCellList::setGeometry(ParticleStore& store, const PeriodicBox& box, double minCell) {
+void CellList::setGeometry(ParticleStore& store, const PeriodicBox& box, double minCell) {
   const std::size_t n = store.size();
   nx_ = cellsAcross(box.lx, minCell);
   ny_ = cellsAcross(box.ly, minCell);
@@ -78,7 +78,7 @@ void MortonCellList::setGeometry(ParticleStore& store, const PeriodicBox& box, d
   nz_ = static_cast<int>(layers) + 1;
 }
 
-void MortonCellList::rankCells() {
+void CellList::rankCells() {
   // The table covers some rows of cells above the pile's present top, so that the pile's
   // surface moving up and down does not redo it at every rebuild (it is redone when the pile
   // needs less than half of it, so one sphere thrown high does not leave it large).
@@ -105,7 +105,7 @@ void MortonCellList::rankCells() {
     rank_[code[r].second] = static_cast<std::uint32_t>(r);
 }
 
-void MortonCellList::assignCells(const ParticleStore& store) {
+void CellList::assignCells(const ParticleStore& store) {
   const std::size_t n = store.size();
   cellOfSlot_.resize(n);
 #pragma omp parallel
@@ -119,7 +119,7 @@ void MortonCellList::assignCells(const ParticleStore& store) {
   }
 }
 
-void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double minCell) {
+void CellList::bin(ParticleStore& store, const PeriodicBox& box, double minCell) {
   setGeometry(store, box, minCell);
   assignCells(store);
   const std::size_t n = store.size();
@@ -137,7 +137,7 @@ void MortonCellList::bin(ParticleStore& store, const PeriodicBox& box, double mi
   sorted_ = false;
 }
 
-void MortonCellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
+void CellList::sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell) {
   setGeometry(store, box, minCell);
   const std::size_t n = store.size();
   // The row-major index of a cell does not depend on nz, so a rank table for more rows of

@@ -1,5 +1,5 @@
-// Cell list whose cells are the particle array itself, sorted along a Morton (Z-order) curve or
-// row by row (or, between reorders, an index of slots per cell).
+// Cell list whose cells are the particle array itself, sorted in a cell order (row by row, the
+// default, or along a Morton curve), or, between reorders, an index of slots per cell.
 #pragma once
 
 #include <cmath>
@@ -20,7 +20,7 @@ enum class CellOrder { Morton, Rows };
 // After sortAndBin() the particles of each cell occupy one contiguous slot range, and cells
 // that are close in space are close in memory, so the neighbour build and the force loop touch
 // memory nearly in order.
-class MortonCellList {
+class CellList {
 public:
   // The 27-cell stencil with periodic wrap visits each cell once only with 3 or more cells
   // along x and y.
@@ -30,7 +30,7 @@ public:
     return static_cast<int>(std::floor(length / minCell));
   }
 
-  explicit MortonCellList(CellOrder order = CellOrder::Rows) : cellOrder_(order) {}
+  explicit CellList(CellOrder order) : cellOrder_(order) {}
   // Folds positions into the box, sorts the store by (rank of the cell in the cell order, id),
   // and records the slot range of every cell. Cells are at least minCell wide in every direction.
   void sortAndBin(ParticleStore& store, const PeriodicBox& box, double minCell);

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "neighbours/MortonCellList.hpp"
+#include "neighbours/CellList.hpp"
 #include "particles/AlignedVector.hpp"
 #include "particles/ParticleStore.hpp"
 #include "particles/PeriodicBox.hpp"
@@ -40,7 +40,7 @@ struct VerletList {
 
   // Rebuilds from a freshly sorted or binned cell list: every pair closer than cutoff (nearest
   // image), in canonical order. The result does not depend on the number of threads.
-  void build(const ParticleStore& store, const PeriodicBox& box, const MortonCellList& cells,
+  void build(const ParticleStore& store, const PeriodicBox& box, const CellList& cells,
              double cutoff);
   // Sorts the pairs (for n slots) into canonical order and indexes their blocks. The result is a
   // function of the set of pairs alone, whatever their order on entry, so a list restored from

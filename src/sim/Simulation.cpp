@@ -116,7 +116,7 @@ void Simulation::rebuild() {
 void Simulation::computeForces(const ContactLaw& law) {
   const ExternalForce external{
       .gx = gx_, .gz = gz_, .damping = params_.globalDamping, .floorZ = floorZ_, .law = law};
-  computeContactForces(law, store_, params_.box, list_, history_, pairForces_, &external);
+  computeContactForces(params_.kernel, law, store_, params_.box, list_, history_, pairForces_, &external);
 }
 
 void Simulation::step() {

@@ -3,9 +3,9 @@
 
 #include <cstdint>
 
-#include "kernels/PairForces.hpp"
+#include "kernels/ContactKernel.hpp"
 #include "neighbours/ContactHistory.hpp"
-#include "neighbours/MortonCellList.hpp"
+#include "neighbours/CellList.hpp"
 #include "neighbours/VerletList.hpp"
 #include "particles/ParticleStore.hpp"
 #include "sim/SimulationParams.hpp"
@@ -73,7 +73,7 @@ private:
   double gx_ = 0, gz_ = 0;
   double floorZ_ = 0; // see floorOf
   ParticleStore store_;
-  MortonCellList cells_;
+  CellList cells_;
   VerletList list_;
   ContactHistory history_;
   PairForceArrays pairForces_;

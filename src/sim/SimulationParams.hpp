@@ -1,8 +1,9 @@
 // Everything that defines the dynamics of a run: contact law, gravity, time step, box, lists.
 #pragma once
 
+#include "kernels/ContactKernel.hpp"
 #include "model/ContactParams.hpp"
-#include "neighbours/MortonCellList.hpp"
+#include "neighbours/CellList.hpp"
 #include "particles/PeriodicBox.hpp"
 
 namespace chute {
@@ -16,6 +17,7 @@ struct SimulationParams {
   double skin = 0.1;         // Verlet skin, d; rebuild when a sphere moved skin/2
   int reorderEvery = 1;       // reorder into cell order at every k-th rebuild (bin only between)
   CellOrder cellOrder = CellOrder::Rows;
+  ContactKernel kernel = ContactKernel::Blocked; // the reference kernel only to check or gate
   double globalDamping = 0.0; // viscous drag rate on velocities and spins, sqrt(g/d) (paper fn. 5)
 };
 
