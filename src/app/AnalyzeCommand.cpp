@@ -10,7 +10,8 @@
 
 #include "analysis/Analysis.hpp"
 #include "analysis/AnalysisReport.hpp"
-#include "analysis/InRunAnalysis.hpp"
+#include "app/InRunAnalysis.hpp"
+#include "app/Plotting.hpp"
 #include "config/RunConfig.hpp"
 #include "config/Settings.hpp"
 #include "io/SnapshotReader.hpp"
@@ -104,12 +105,8 @@ int analyzeCommand(const AnalyzeOptions& o) {
                              o.runDir);
   }
   if (o.plots) {
-    if (drawAnalysisPlots(dir.string())) {
-      if (!o.quiet)
-        std::cout << fmt::format("plots: {}/analysis_*.png\n", o.runDir);
-    } else {
-      std::cerr << "note: plotting skipped (needs /usr/bin/python3 with matplotlib)\n";
-    }
+    if (drawPlots("plot-analysis", dir) && !o.quiet)
+      std::cout << fmt::format("plots: {}/analysis_*.png\n", o.runDir);
   }
   return 0;
 }

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
+#include "app/Plotting.hpp"
 #include "io/AtomicFile.hpp"
 
 extern char** environ;
@@ -549,10 +550,7 @@ std::vector<SweepRow> rowsOfKind(const std::vector<SweepRow>& rows, bool stiff) 
 void drawSweepPlots(const fs::path& root, const RunOptions& opt) {
   if (!opt.plots)
     return;
-  const std::string path = std::string(CHUTE_SOURCE_DIR) + "/tools/plot_sweep.py";
-  if (fs::exists(path))
-    std::system(
-        fmt::format("/usr/bin/python3 '{}' '{}' > /dev/null 2>&1", path, root.string()).c_str());
+  drawPlots("plot-sweep", root);
 }
 
 int finishTail(const fs::path& root, Simulation& sim, TiltProtocol& protocol, RunSession& session) {

@@ -24,13 +24,14 @@
 #include <omp.h>
 
 #include "analysis/AnalysisReport.hpp"
-#include "analysis/Snapshot.hpp"
+#include "sim/Snapshot.hpp"
 #include "app/AnalyzeCommand.hpp"
 #include "io/AtomicFile.hpp"
 #include "io/Checkpoint.hpp"
 #include "io/LammpsData.hpp"
 #include "io/LammpsDeck.hpp"
-#include "setup/InitialState.hpp"
+#include "app/InitialState.hpp"
+#include "app/Plotting.hpp"
 #include "sim/Observables.hpp"
 
 namespace fs = std::filesystem;
@@ -91,13 +92,6 @@ nlohmann::json rowJson(const SweepRow& r) {
   return {{"theta", r.r.thetaDeg}, {"state", toString(r.r.state)}, {"kind", r.kind},
           {"t_wait", r.r.tSteady},  {"ke", r.r.ke},                 {"phi", r.r.phi},
           {"kn", r.kn}};
-}
-
-bool runPlot(const std::string& script, const std::string& dir) {
-  const std::string path = std::string(CHUTE_SOURCE_DIR) + "/tools/" + script;
-  if (!fs::exists(path))
-    return false;
-  return std::system(fmt::format("/usr/bin/python3 '{}' '{}' > /dev/null 2>&1", path, dir).c_str()) == 0;
 }
 } // namespace
 
@@ -405,13 +399,11 @@ void RunSession::finish(const Simulation& sim, const TiltProtocol* protocol) {
     analysed = analyzeCommand(a) == 0;
   }
   if (opt_.plots) {
-    if (runPlot("plot_run.py", dir_))
+    if (drawPlots("plot-run", dir_))
       std::cout << fmt::format("plots: {}/thermo.png\n", dir_);
-    else
-      std::cerr << "note: plotting skipped (needs /usr/bin/python3 with matplotlib)\n";
-    if (analysed && drawAnalysisPlots(dir_))
+    if (analysed && drawPlots("plot-analysis", dir_))
       std::cout << fmt::format("plots: {}/analysis_*.png\n", dir_);
-    if (protocol && runPlot("plot_sweep.py", dir_))
+    if (protocol && drawPlots("plot-sweep", dir_))
       std::cout << fmt::format("plots: {}/fig*.png\n", dir_);
   }
   if (mode_ != Mode::Branch) {

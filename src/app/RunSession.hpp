@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "analysis/Analysis.hpp"
-#include "analysis/InRunAnalysis.hpp"
+#include "app/InRunAnalysis.hpp"
 #include "app/ProgressBar.hpp"
 #include "app/SweepTable.hpp"
 #include "config/RunConfig.hpp"
@@ -20,7 +20,7 @@
 #include "io/DumpWriter.hpp"
 #include "io/ThermoWriter.hpp"
 #include "protocol/TiltProtocol.hpp"
-#include "setup/InitialState.hpp"
+#include "app/InitialState.hpp"
 
 namespace chute {
 
