@@ -1,5 +1,5 @@
 // `chute sweep --quick` exactly as a user or CI runs it (N = 2000): every stage of the protocol,
-// the paper's figures drawn, and tools/compare-paper.py on the result.
+// the paper's figures drawn, and `tools/chute-tools compare-paper` on the result.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -119,10 +119,11 @@ TEST(QuickSweep, RunsEveryStageDrawsTheFiguresAndComparesWithThePaper) {
   }
 
   const fs::path table = out.string() + ".compare.md";
-  ASSERT_EQ(std::system((std::string("/usr/bin/python3 ") + CHUTE_SOURCE_DIR +
-                         "/tools/compare-paper.py " + out.string() + " > " + table.string())
-                            .c_str()),
-            0);
+  ASSERT_EQ(
+      std::system((std::string("/usr/bin/python3 ") + CHUTE_SOURCE_DIR +
+                   "/tools/chute-tools compare-paper " + out.string() + " > " + table.string())
+                      .c_str()),
+      0);
   const std::string md = slurp(table);
   EXPECT_NE(md.find("| angle of repose θ_r |"), std::string::npos) << md;
   EXPECT_NE(md.find("| static φ at θ = 0 |"), std::string::npos) << md;

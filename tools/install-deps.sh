@@ -8,7 +8,7 @@ pkgs=(
   build-essential clang libomp-dev cmake ninja-build pkg-config
   libeigen3-dev libfftw3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy python3-pytest clang-format
   lammps valgrind
 )
 missing=()

@@ -1,8 +1,11 @@
-"""Reading a chute sweep folder beyond sweep.csv: the angle folder of a table row, and the
+"""Reading a chute sweep folder: its CSV tables, the angle folder of a table row, and the
 bulk-averaged kinetic energy of the paper's Fig. 1 from that angle's analysis."""
+import csv
 import json
 import math
 import os
+
+from .cli import ToolError
 
 
 def num(v):
@@ -13,9 +16,22 @@ def num(v):
         return math.nan
 
 
+def read_table(path, expected):
+    """The rows of the CSV table at path as dicts, its '#' lines (definitions) passed over. A
+    ToolError naming the file and `expected` (what it should be) when it cannot be read."""
+    try:
+        with open(path, newline="") as f:
+            return list(csv.DictReader(line for line in f if not line.startswith("#")))
+    except OSError as e:
+        raise ToolError(f"cannot read {path}: {e.strerror or e} (expected {expected})") from e
+    except (UnicodeDecodeError, csv.Error) as e:
+        raise ToolError(f"{path}: not a CSV table ({e}; expected {expected})") from e
+
+
 def angle_folder(run, row, stiff=False):
     """RUN/angle_<theta>_<state> of a sweep.csv row (angle_<theta>_stiff for the stiff point)."""
-    return os.path.join(run, f"angle_{num(row['theta']):05.2f}_{'stiff' if stiff else row['state']}")
+    state = "stiff" if stiff else row["state"]
+    return os.path.join(run, f"angle_{num(row['theta']):05.2f}_{state}")
 
 
 def bulk_ke(run, row, stiff=False):

@@ -1,0 +1,1 @@
+"""chute's Python tools: figures and the comparison with the paper, drawn from run folders."""
