@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "KillMoments.hpp"
 #include "ScratchFiles.hpp"
 #include "config/RunConfig.hpp"
 #include "io/Checkpoint.hpp"
@@ -446,7 +447,7 @@ TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
   const fs::path running = cut / "angle_23.00_running";
   for (int k = 0; k < 600 && !fs::exists(running / "checkpoint.chk"); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng = chute::test::killMoments();
   std::this_thread::sleep_for(
       std::chrono::milliseconds(std::uniform_int_distribution<>(300, 900)(rng)));
   ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0)
@@ -477,7 +478,7 @@ TEST(BranchSweep, ASweepKilledWhileItsBranchesRunResumesToTheSameTable) {
             0);
   for (int k = 0; k < 1500 && !fs::exists(cut / "branch_source.chk"); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng = chute::test::killMoments();
   std::this_thread::sleep_for(
       std::chrono::milliseconds(std::uniform_int_distribution<>(300, 1000)(rng)));
   // The parent only: its branch processes follow it (they die with their parent).

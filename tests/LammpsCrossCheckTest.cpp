@@ -32,6 +32,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kLmp = "/usr/bin/lmp";
+// The install script installs LAMMPS, so a missing lmp is a broken set-up, not a reason to skip.
+constexpr const char* kNoLammps =
+    "/usr/bin/lmp not found: install Debian's lammps (bash tools/install-deps.sh)";
 constexpr std::int64_t kSteps = 400; // 0.04 tau: about eight Hooke contact durations
 constexpr std::int64_t kDumpEvery = 100;
 // A skin five times smaller than production's, so that both codes rebuild their lists (and
@@ -370,16 +373,14 @@ void expectAgreement(const CrossCheck& c) {
 // every OpenMP barrier waits for a time slice and a step costs milliseconds instead of ~60 us).
 
 TEST(LammpsCrossCheck, HertzAgreesToRoundOff) {
-  if (!haveLammps())
-    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  ASSERT_TRUE(haveLammps()) << kNoLammps;
   const test::OmpThreads one(1);
   expectAgreement(
       crossCheck("Hertz", chuteParams(ContactModel::Hertz), densePile(ContactModel::Hertz), 1.0));
 }
 
 TEST(LammpsCrossCheck, HookeAgreesToRoundOff) {
-  if (!haveLammps())
-    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  ASSERT_TRUE(haveLammps()) << kNoLammps;
   const test::OmpThreads one(1);
   expectAgreement(
       crossCheck("Hooke", chuteParams(ContactModel::Hooke), densePile(ContactModel::Hooke), 1.0));
@@ -388,8 +389,7 @@ TEST(LammpsCrossCheck, HookeAgreesToRoundOff) {
 // gamma_t = 0 in the paper leaves the tangential damping and its term in the Coulomb rescaling
 // unexercised; LAMMPS's default gamma_t = gamma_n / 2 covers them (and the deck's doubling of it).
 TEST(LammpsCrossCheck, HertzWithTangentialDampingAgreesToRoundOff) {
-  if (!haveLammps())
-    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  ASSERT_TRUE(haveLammps()) << kNoLammps;
   const test::OmpThreads one(1);
   SimulationParams p = chuteParams(ContactModel::Hertz);
   p.contact.gammaT = 0.5 * p.contact.gammaN;
@@ -399,8 +399,7 @@ TEST(LammpsCrossCheck, HertzWithTangentialDampingAgreesToRoundOff) {
 // The bed as LAMMPS's fix freeze makes it (bed_damping_mass = mobile: m_eff = m against the bed)
 // against the deck with fix freeze; the tests above have the paper's m/2 and a deck without it.
 TEST(LammpsCrossCheck, HertzWithTheBedInfinitelyHeavyAgreesToRoundOff) {
-  if (!haveLammps())
-    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  ASSERT_TRUE(haveLammps()) << kNoLammps;
   const test::OmpThreads one(1);
   SimulationParams p = chuteParams(ContactModel::Hertz);
   p.contact.bedInvMass = 0.0;
@@ -442,8 +441,7 @@ ParticleStore spheresOnThePlate() {
 // both laws: the same forces on spheres at rest on it, landing on it and leaving it, to
 // round-off (measured: |dF|/<F> about 1e-14, like the pile's kTolKernel at step 0).
 TEST(LammpsCrossCheck, ThePlateUnderTheBedAgreesToRoundOff) {
-  if (!haveLammps())
-    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  ASSERT_TRUE(haveLammps()) << kNoLammps;
   const test::OmpThreads one(1);
   for (const ContactModel model : {ContactModel::Hertz, ContactModel::Hooke}) {
     SimulationParams p = chuteParams(model);
@@ -462,8 +460,7 @@ TEST(LammpsCrossCheck, ThePlateUnderTheBedAgreesToRoundOff) {
 // The check must be able to fail: LAMMPS given the paper's k_n without the Hertz factor 2
 // (the deck's k_n halved) has to disagree by far more than the tolerances.
 TEST(LammpsCrossCheck, UndoubledHertzStiffnessIsDetected) {
-  if (!haveLammps())
-    GTEST_SKIP() << "lmp not found: LAMMPS cross-check skipped";
+  ASSERT_TRUE(haveLammps()) << kNoLammps;
   const test::OmpThreads one(1);
   const CrossCheck c = crossCheck("Hertz, LAMMPS k_n not doubled", chuteParams(ContactModel::Hertz),
                                   densePile(ContactModel::Hertz), 0.5);

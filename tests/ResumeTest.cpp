@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "KillMoments.hpp"
 #include "ScratchFiles.hpp"
 #include "config/Settings.hpp"
 #include "io/Checkpoint.hpp"
@@ -61,7 +62,7 @@ TEST(Resume, AKilledRunResumesIntoTheSameStateBitForBit) {
   ASSERT_EQ(run("run " + kArgs + " --out " + whole.string()), 0);
   EXPECT_FALSE(fs::exists(whole / "checkpoint.chk")) << "a finished run leaves no checkpoint";
 
-  std::mt19937 rng(std::random_device{}());
+  std::mt19937 rng = chute::test::killMoments();
   for (int attempt = 0; attempt < 2; ++attempt) {
     const fs::path cut = scratch("cut" + std::to_string(attempt));
     const fs::path pidFile = scratch("pid");

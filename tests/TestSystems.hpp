@@ -2,10 +2,13 @@
 #pragma once
 
 #include <cmath>
+#include <exception>
+#include <filesystem>
 
+#include "app/InitialState.hpp"
 #include "config/RunConfig.hpp"
+#include "io/Checkpoint.hpp"
 #include "model/Units.hpp"
-#include "setup/InitialState.hpp"
 #include "sim/Simulation.hpp"
 
 namespace chute::test {
@@ -21,10 +24,9 @@ inline SimulationParams isolatedParams(double dt = 1e-4) {
   return p;
 }
 
-// A small pile (bed + n spheres) built by the production setup code, then run for `time` tau
-// at tilt theta; 6 tau or more lets a 20 d tall pile land and fill with contacts.
-inline Simulation settledPile(std::int64_t n, double lx, double ly, double time, double theta,
-                              std::uint64_t seed = 7) {
+// The settings of a small pile (bed + n spheres) at tilt theta.
+inline RunConfig pileConfig(std::int64_t n, double lx, double ly, double theta,
+                            std::uint64_t seed) {
   Settings s;
   s.set("n", std::to_string(n));
   s.set("lx", std::to_string(lx));
@@ -33,16 +35,44 @@ inline Simulation settledPile(std::int64_t n, double lx, double ly, double time,
   RunConfig cfg = RunConfig::from(s);
   cfg.sim.thetaDeg = theta;
   cfg.pile.spacing = 1.02;
+  return cfg;
+}
+
+// A small pile built by the production setup code, then run for `time` tau at tilt theta; 6 tau
+// or more lets a 20 d tall pile land and fill with contacts.
+inline Simulation settledPile(std::int64_t n, double lx, double ly, double time, double theta,
+                              std::uint64_t seed = 7) {
+  RunConfig cfg = pileConfig(n, lx, ly, theta, seed);
   ParticleStore p = makeInitialState(cfg).particles;
   Simulation sim(cfg.sim, std::move(p));
   sim.run(static_cast<std::int64_t>(time / cfg.sim.dt));
   return sim;
 }
 
-// The dense flowing pile most tests start from: 300 spheres on 5 x 5 d at 24 degrees, built
-// once per test binary.
+// The dense flowing pile most tests start from: 300 spheres on 5 x 5 d at 24 degrees after
+// 7 tau. Settling it takes 70 000 steps, and ctest runs every test in a process of its own, so
+// the first process of a build saves the pile's exact state in CHUTE_TEST_FIXTURE_DIR and the
+// others continue from it (bit for bit the same state). The build deletes the folder whenever it
+// relinks the tests, so a changed engine settles the pile anew.
 inline const Simulation& densePile() {
-  static const Simulation pile = settledPile(300, 5.0, 5.0, 7.0, 24.0);
+  static const Simulation pile = [] {
+    namespace fs = std::filesystem;
+    const fs::path file = fs::path(CHUTE_TEST_FIXTURE_DIR) / "dense-pile.chk";
+    const RunConfig cfg = pileConfig(300, 5.0, 5.0, 24.0, 7);
+    if (isCheckpointFile(file.string())) {
+      try {
+        return Simulation(cfg.sim, readCheckpoint(file.string()).state);
+      } catch (const std::exception&) {
+        // A damaged fixture is settled again below and replaced.
+      }
+    }
+    Simulation sim = settledPile(300, 5.0, 5.0, 7.0, 24.0);
+    fs::create_directories(file.parent_path());
+    Checkpoint c;
+    c.state = sim.exportState();
+    writeCheckpoint(file.string(), c); // written aside and renamed: a reader sees all or nothing
+    return sim;
+  }();
   return pile;
 }
 
