@@ -95,8 +95,8 @@ GatherIndex buildGatherIndex(const VerletList& list, std::size_t n) {
   return g;
 }
 
-void accumulateGather(const VerletList& list, const GatherIndex& g,
-                      const PairForceArrays& pairs, ParticleStore& store) {
+void accumulateGather(const VerletList& list, const GatherIndex& g, const PairForceArrays& pairs,
+                      ParticleStore& store) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
   const std::size_t half = list.size();
 #pragma omp parallel for schedule(static)

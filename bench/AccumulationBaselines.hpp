@@ -29,7 +29,6 @@ struct GatherIndex {
 GatherIndex buildGatherIndex(const VerletList& list, std::size_t n);
 // Only touching pairs have force entries, so the gather skips the others by pairs.flag.
 void accumulateGather(const VerletList& list, const GatherIndex& index,
-                      const PairForceArrays& pairs,
-                      ParticleStore& store);
+                      const PairForceArrays& pairs, ParticleStore& store);
 
 } // namespace chute::bench

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include "config/RunConfig.hpp"
 #include "app/InitialState.hpp"
+#include "config/RunConfig.hpp"
 
 namespace chute::bench {
 

@@ -106,11 +106,11 @@ void BM_ContactForcesPrecision(benchmark::State& state) {
   for (auto _ : state) {
     in.pairs.resize(in.sim.pairs().size());
     if (single)
-      blockedContactForces<float>(in.law, in.store, in.box(), in.sim.pairs(), in.history,
-                                  in.pairs, nullptr);
+      blockedContactForces<float>(in.law, in.store, in.box(), in.sim.pairs(), in.history, in.pairs,
+                                  nullptr);
     else
-      blockedContactForces<double>(in.law, in.store, in.box(), in.sim.pairs(), in.history,
-                                   in.pairs, nullptr);
+      blockedContactForces<double>(in.law, in.store, in.box(), in.sim.pairs(), in.history, in.pairs,
+                                   nullptr);
     benchmark::DoNotOptimize(in.store.fx.data());
   }
   setCounters(state, in.sim, 1);

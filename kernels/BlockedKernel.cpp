@@ -60,9 +60,8 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
         fx[p] = fy[p] = fz[p] = tx[p] = ty[p] = tz[p] = 0.0;
       markTouching(d, flag, k0, k1);
       // The block's touching pairs go to active[k0 ..), the block's own part of the array.
-      const std::ptrdiff_t last =
-          k0 + compactTouching(d, flag, k0, k1, active + k0, position,
-                               static_cast<std::uint32_t>(k0));
+      const std::ptrdiff_t last = k0 + compactTouching(d, flag, k0, k1, active + k0, position,
+                                                       static_cast<std::uint32_t>(k0));
       touching[static_cast<std::size_t>(blk)] = static_cast<std::uint32_t>(last - k0);
       if (advance) {
 #pragma omp simd
@@ -112,7 +111,6 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
     total += c;
   out.touchingPairs = total;
 }
-
 
 template void blockedContactForces<double>(const ContactLaw&, ParticleStore&, const PeriodicBox&,
                                            const VerletList&, ContactHistory&, PairForceArrays&,

@@ -60,7 +60,7 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
 
 // The reference kernel (kernels/ReferenceKernel.cpp).
 void referenceContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
-                            const VerletList& list, ContactHistory& history,
-                            PairForceArrays& pairs, const ExternalForce* external);
+                            const VerletList& list, ContactHistory& history, PairForceArrays& pairs,
+                            const ExternalForce* external);
 
 } // namespace chute

@@ -23,8 +23,7 @@ struct PairData {
   // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
   // Advance = false is the setup pass, which leaves the history alone (and does not read the
   // flags it would overwrite).
-  template <class Real, bool Advance>
-  [[gnu::always_inline]] void evaluate(std::ptrdiff_t m) const {
+  template <class Real, bool Advance> [[gnu::always_inline]] void evaluate(std::ptrdiff_t m) const {
     const std::uint32_t k = active[m];
     const std::uint32_t a = pi[k], b = pj[k];
     ContactInput in;
@@ -61,14 +60,33 @@ struct PairData {
 };
 
 inline PairData pairData(const ContactLaw& law, const ParticleStore& store, const PeriodicBox& box,
-                  const VerletList& list, ContactHistory& history, PairForceArrays& out) {
-  return PairData{list.i.data(),      list.j.data(),       out.active.data(),  store.x.data(),
-                  store.y.data(),     store.z.data(),      store.vx.data(),    store.vy.data(),
-                  store.vz.data(),    store.wx.data(),     store.wy.data(),    store.wz.data(),
-                  store.invMass.data(), history.sx.data(), history.sy.data(), history.sz.data(),
-                  history.touching.data(), history.plastic.data(), out.fx.data(), out.fy.data(),
-                  out.fz.data(),      out.tx.data(),       out.ty.data(),      out.tz.data(),
-                  box,                law};
+                         const VerletList& list, ContactHistory& history, PairForceArrays& out) {
+  return PairData{list.i.data(),
+                  list.j.data(),
+                  out.active.data(),
+                  store.x.data(),
+                  store.y.data(),
+                  store.z.data(),
+                  store.vx.data(),
+                  store.vy.data(),
+                  store.vz.data(),
+                  store.wx.data(),
+                  store.wy.data(),
+                  store.wz.data(),
+                  store.invMass.data(),
+                  history.sx.data(),
+                  history.sy.data(),
+                  history.sz.data(),
+                  history.touching.data(),
+                  history.plastic.data(),
+                  out.fx.data(),
+                  out.fy.data(),
+                  out.fz.data(),
+                  out.tx.data(),
+                  out.ty.data(),
+                  out.tz.data(),
+                  box,
+                  law};
 }
 
 // The touching test of pairs [k0, k1). It vectorises, where a branch on it would mispredict on
@@ -91,12 +109,9 @@ inline PairData pairData(const ContactLaw& law, const ParticleStore& store, cons
 // (for one that does not touch it is a harmless in-range index). A pair that does not touch
 // keeps zero history, so only a contact that has just opened (rare, so the branch predicts
 // well) needs its history reset.
-[[gnu::always_inline]] inline std::uint32_t compactTouching(const PairData& d,
-                                                            const std::uint32_t* flag,
-                                                            std::ptrdiff_t k0, std::ptrdiff_t k1,
-                                                            std::uint32_t* out,
-                                                            std::uint32_t* position,
-                                                            std::uint32_t base) {
+[[gnu::always_inline]] inline std::uint32_t
+compactTouching(const PairData& d, const std::uint32_t* flag, std::ptrdiff_t k0, std::ptrdiff_t k1,
+                std::uint32_t* out, std::uint32_t* position, std::uint32_t base) {
   const bool advance = d.law.advance > 0.0;
   std::uint32_t count = 0;
   for (std::ptrdiff_t k = k0; k < k1; ++k) {

@@ -33,7 +33,8 @@ void referenceContactForces(const ContactLaw& law, ParticleStore& s, const Perio
     in.vz = s.vz[a] - s.vz[b];
     in.wix = s.wx[a], in.wiy = s.wy[a], in.wiz = s.wz[a];
     in.wjx = s.wx[b], in.wjy = s.wy[b], in.wjz = s.wz[b];
-    in.meff = 1.0 / (std::max(s.invMass[a], law.bedInvMass) + std::max(s.invMass[b], law.bedInvMass));
+    in.meff =
+        1.0 / (std::max(s.invMass[a], law.bedInvMass) + std::max(s.invMass[b], law.bedInvMass));
     ContactOutput f{};
     ContactState next{};
     contactForce<double>(law, in, h.sx[k], h.sy[k], h.sz[k], f, next);

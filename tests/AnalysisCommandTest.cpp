@@ -12,20 +12,25 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/LammpsData.hpp"
 #include "ScratchFiles.hpp"
+#include "io/LammpsData.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 using chute::test::slurp;
-fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_analyze_", name); }
+fs::path scratch(const std::string& name) {
+  return chute::test::freshPath("chute_analyze_", name);
+}
 
 using Result = chute::test::ChuteResult;
-Result runChute(const std::string& args) { return chute::test::runChute(args, 1); }
+Result runChute(const std::string& args) {
+  return chute::test::runChute(args, 1);
+}
 
-const char* kSmall = "--quiet --no-plots --set analyze_from=0 --set n=200 --set lx=5 --set ly=5 --set time=0.4 "
-                     "--set dump_every=0.2";
+const char* kSmall =
+    "--quiet --no-plots --set analyze_from=0 --set n=200 --set lx=5 --set ly=5 --set time=0.4 "
+    "--set dump_every=0.2";
 
 using chute::test::expectOneLineError;
 

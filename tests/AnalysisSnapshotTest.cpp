@@ -14,10 +14,10 @@
 #include "TestSystems.hpp"
 #include "analysis/Analysis.hpp"
 #include "analysis/AnalysisReport.hpp"
-#include "sim/Snapshot.hpp"
 #include "io/ContactDumpWriter.hpp"
 #include "io/DumpWriter.hpp"
 #include "io/SnapshotReader.hpp"
+#include "sim/Snapshot.hpp"
 
 using namespace chute;
 namespace fs = std::filesystem;

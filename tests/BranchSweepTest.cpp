@@ -32,7 +32,9 @@ using namespace chute;
 
 namespace {
 using chute::test::slurp;
-fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_branch_", name); }
+fs::path scratch(const std::string& name) {
+  return chute::test::freshPath("chute_branch_", name);
+}
 
 using Result = chute::test::ChuteResult;
 using chute::test::runChute;
@@ -275,11 +277,11 @@ TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointOrItsRenameFinishesOn
   ASSERT_EQ(runChute(kTiny + fast + " --out " + whole.string()).exitCode, 0);
 
   const fs::path pidFile = scratch("stiffpid");
-  ASSERT_EQ(std::system(("OMP_NUM_THREADS=2 " + std::string(CHUTE_BINARY) + " " + kTiny + fast +
-                         " --out " + cut.string() + " > /dev/null 2>&1 & echo $! > " +
-                         pidFile.string())
-                            .c_str()),
-            0);
+  ASSERT_EQ(
+      std::system(("OMP_NUM_THREADS=2 " + std::string(CHUTE_BINARY) + " " + kTiny + fast +
+                   " --out " + cut.string() + " > /dev/null 2>&1 & echo $! > " + pidFile.string())
+                      .c_str()),
+      0);
   const fs::path stiff = cut / "angle_22.00_stiff-running";
   for (int k = 0; k < 30000 && !fs::exists(stiff); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -428,7 +430,8 @@ TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
 TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
   const fs::path whole = scratch("whole");
   // Long enough (some 4 s on a fast machine) that the kill below lands inside the branch.
-  const std::string longer = " --set average_time=40 --set steady_ke_drift=100 --set steady_phi_drift=1";
+  const std::string longer =
+      " --set average_time=40 --set steady_ke_drift=100 --set steady_phi_drift=1";
   ASSERT_EQ(runChute(kTiny + kNoStiff + longer + " --branches --prepare --out " + whole.string())
                 .exitCode,
             0);

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <iterator>
 
-#include <unistd.h>
 #include <fstream>
+#include <unistd.h>
 
 #include "TestSystems.hpp"
 #include "config/RunConfig.hpp"

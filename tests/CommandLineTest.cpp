@@ -8,8 +8,8 @@
 #include <map>
 #include <sstream>
 #include <string>
-#include <vector>
 #include <sys/wait.h>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -22,7 +22,9 @@
 namespace fs = std::filesystem;
 
 namespace {
-fs::path scratch(const std::string& name) { return chute::test::freshPath("chute_cli_", name); }
+fs::path scratch(const std::string& name) {
+  return chute::test::freshPath("chute_cli_", name);
+}
 
 using Result = chute::test::ChuteResult;
 using chute::test::runChute;
@@ -37,8 +39,8 @@ TEST(CommandLine, ShortRunWritesTheRunFolderAndRepeatsFromItsConfig) {
   const fs::path out = scratch("run");
   Result r = runChute(std::string("run ") + kSmall + " --out " + out.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  for (const char* f : {"config.toml", "thermo.csv", "dump.lammpstrj", "final.data", "in.lammps",
-                        "summary.json"})
+  for (const char* f :
+       {"config.toml", "thermo.csv", "dump.lammpstrj", "final.data", "in.lammps", "summary.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   std::ifstream thermo(out / "thermo.csv");
   std::string header;
@@ -116,9 +118,8 @@ TEST(CommandLine, ARunStartsFromTheExactStateOfACheckpointUnderItsOwnSettings) {
     const std::size_t w = slotOf.at(fin.particles.id[k]);
     const chute::ParticleStore& got = fin.particles;
     same += got.x[k] == want.x[w] && got.y[k] == want.y[w] && got.z[k] == want.z[w] &&
-                    got.vx[k] == want.vx[w] && got.vy[k] == want.vy[w] &&
-                    got.vz[k] == want.vz[w] && got.wx[k] == want.wx[w] &&
-                    got.wy[k] == want.wy[w] && got.wz[k] == want.wz[w]
+                    got.vx[k] == want.vx[w] && got.vy[k] == want.vy[w] && got.vz[k] == want.vz[w] &&
+                    got.wx[k] == want.wx[w] && got.wy[k] == want.wy[w] && got.wz[k] == want.wz[w]
                 ? 1
                 : 0;
   }
@@ -143,9 +144,9 @@ TEST(CommandLine, ARunStartsFromTheExactStateOfACheckpointUnderItsOwnSettings) {
   const std::string whole = slurp(dir / "source.chk");
   std::ofstream(dir / "cut.chk", std::ios::binary) << whole.substr(0, whole.size() / 2);
   const fs::path out2 = dir / "run2";
-  expectOneLineError(runChute("run --set init=" + (dir / "cut.chk").string() + " --out " +
-                              out2.string()),
-                     "cut.chk");
+  expectOneLineError(
+      runChute("run --set init=" + (dir / "cut.chk").string() + " --out " + out2.string()),
+      "cut.chk");
   EXPECT_FALSE(fs::exists(out2));
 }
 
@@ -196,18 +197,18 @@ TEST(CommandLine, BadConfigFilesAndDataFilesNameTheFile) {
     expectOneLineError(r, mention);
     EXPECT_EQ(r.exitCode, 2) << args;
   }
-  expectOneLineError(runChute("run --set init=" + (dir / "missing.data").string() + " --out " +
-                              out.string()),
-                     "missing.data");
-  expectOneLineError(runChute("run --set init=" + (dir / "garbage.data").string() + " --out " +
-                              out.string()),
-                     "garbage.data");
-  expectOneLineError(runChute("run --set init=" + (dir / "truncated.data").string() + " --out " +
-                              out.string()),
-                     "truncated.data");
-  expectOneLineError(runChute("run --set init=" + (dir / "small.data").string() + " --out " +
-                              out.string()),
-                     "small.data: box lx = 3 d, expected at least 3 neighbour cells");
+  expectOneLineError(
+      runChute("run --set init=" + (dir / "missing.data").string() + " --out " + out.string()),
+      "missing.data");
+  expectOneLineError(
+      runChute("run --set init=" + (dir / "garbage.data").string() + " --out " + out.string()),
+      "garbage.data");
+  expectOneLineError(
+      runChute("run --set init=" + (dir / "truncated.data").string() + " --out " + out.string()),
+      "truncated.data");
+  expectOneLineError(
+      runChute("run --set init=" + (dir / "small.data").string() + " --out " + out.string()),
+      "small.data: box lx = 3 d, expected at least 3 neighbour cells");
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -231,8 +232,9 @@ TEST(CommandLine, ABlownUpSimulationStopsWithAnError) {
       << "LAMMPS data\n\n2 atoms\n2 atom types\n0 6 xlo xhi\n0 6 ylo yhi\n0 6 zlo zhi\n\n"
          "Atoms # sphere\n\n1 1 1 1.909859317102744 3 3 3\n2 1 1 1.909859317102744 3 3 3.02\n";
   const fs::path out = dir / "out";
-  const Result r = runChute("run --quiet --no-plots --set time=1 --set lx=6 --set ly=6 --set init=" +
-                            (dir / "overlap.data").string() + " --out " + out.string());
+  const Result r =
+      runChute("run --quiet --no-plots --set time=1 --set lx=6 --set ly=6 --set init=" +
+               (dir / "overlap.data").string() + " --out " + out.string());
   expectOneLineError(r, "blew up");
   EXPECT_TRUE(fs::exists(out / "thermo.csv")) << "what was written before the failure is kept";
 }
@@ -352,9 +354,8 @@ TEST(CommandLine, RefusesADataFileWhoseBedSpheresAreNotOfMassM) {
   ASSERT_TRUE(changed) << "no bed sphere in the data file";
   const fs::path data = scratch("heavybed.data");
   std::ofstream(data) << text;
-  const Result r =
-      runChute("run --quiet --no-plots --set time=0.01 --set init=" + data.string() + " --out " +
-               scratch("bedmassrun").string());
+  const Result r = runChute("run --quiet --no-plots --set time=0.01 --set init=" + data.string() +
+                            " --out " + scratch("bedmassrun").string());
   expectOneLineError(r, "expected density 6/pi (m = 1)");
   EXPECT_NE(r.err.find("has mass 2."), std::string::npos) << r.err; // the density to 6 digits
 }

@@ -10,7 +10,8 @@
 using namespace chute;
 
 namespace {
-// Kinetic plus elastic energy; the elastic energy of a Hertz contact is (2/5) k_n delta^(5/2)/sqrt(d).
+// Kinetic plus elastic energy; the elastic energy of a Hertz contact is (2/5) k_n
+// delta^(5/2)/sqrt(d).
 double totalEnergy(const Simulation& sim) {
   const auto& p = sim.particles();
   double e = 0;

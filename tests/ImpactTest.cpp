@@ -25,8 +25,8 @@ Impact referenceImpact(double v, const ContactParams& c) {
     const double pre = hertz ? std::sqrt(std::max(d, 0.0)) : 1.0;
     return -pre * (c.kn * d + meff * c.gammaN * dd) / meff;
   };
-  const double tEstimate = hertz ? 3.2 * std::pow(meff / c.kn, 0.4) * std::pow(v, -0.2)
-                                 : 3.2 * std::sqrt(meff / c.kn);
+  const double tEstimate =
+      hertz ? 3.2 * std::pow(meff / c.kn, 0.4) * std::pow(v, -0.2) : 3.2 * std::sqrt(meff / c.kn);
   const double h = tEstimate / 2e5;
   double d = 0.0, dd = v, t = 0.0;
   while (true) {

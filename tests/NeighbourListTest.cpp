@@ -482,7 +482,8 @@ TEST(ContactKernel, SetupPassLeavesTheHistoryBitForBitAndAStepAdvancesIt) {
   ParticleStore store = pile.particles();
   ContactHistory history = pile.history();
   PairForceArrays pairs;
-  computeContactForces(ContactKernel::Blocked, step.setupPass(), store, pile.params().box, pile.pairs(), history, pairs);
+  computeContactForces(ContactKernel::Blocked, step.setupPass(), store, pile.params().box,
+                       pile.pairs(), history, pairs);
   EXPECT_EQ(history.sx, pile.history().sx);
   EXPECT_EQ(history.sy, pile.history().sy);
   EXPECT_EQ(history.sz, pile.history().sz);
@@ -496,7 +497,8 @@ TEST(ContactKernel, SetupPassLeavesTheHistoryBitForBitAndAStepAdvancesIt) {
 
   // The law of a time step, from the same state, moves on the springs of the contacts whose
   // surfaces move against each other.
-  computeContactForces(ContactKernel::Blocked, step, store, pile.params().box, pile.pairs(), history, pairs);
+  computeContactForces(ContactKernel::Blocked, step, store, pile.params().box, pile.pairs(),
+                       history, pairs);
   std::size_t moved = 0;
   for (std::size_t k = 0; k < history.sx.size(); ++k)
     moved += history.sx[k] != pile.history().sx[k] ? 1 : 0;

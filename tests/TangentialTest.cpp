@@ -116,7 +116,7 @@ TEST(Tangential, HistoryIsZeroWhenAContactOpensAndOnANewContact) {
   ParticleStore s;
   s.add(1, ParticleType::Mobile, 5.0, 6.0, 6.0);
   s.add(2, ParticleType::Mobile, 5.0, 6.0, 6.0 + kDiameter - 1e-4);
-  s.vx[1] = 0.2; // sliding across the top
+  s.vx[1] = 0.2;  // sliding across the top
   s.vz[1] = 0.05; // and separating
   Simulation sim(sp, std::move(s));
   for (int k = 0; k < 200; ++k)

@@ -37,8 +37,8 @@ TEST(ThreadShare, StealingScheduleHandsOutEveryItemExactlyOnce) {
   for (int threads : {1, 2, 3, 4, 8}) {
     const std::vector<int> taken = takenCounts(items, 4, threads, split);
     for (std::ptrdiff_t k = 0; k < items; ++k)
-      ASSERT_EQ(taken[static_cast<std::size_t>(k)], 1) << "item " << k << ", " << threads
-                                                        << " threads";
+      ASSERT_EQ(taken[static_cast<std::size_t>(k)], 1)
+          << "item " << k << ", " << threads << " threads";
   }
   // One thread alone takes its own share, then the others' in turn: here everything in order.
   StealingSchedule alone(items, 4, split);
@@ -85,7 +85,7 @@ TEST(ThreadShare, ItemCounterHandsOutEveryItemExactlyOnce) {
       }
     }
     for (std::ptrdiff_t k = 0; k < items; ++k)
-      ASSERT_EQ(taken[static_cast<std::size_t>(k)], 1) << "item " << k << ", " << threads
-                                                        << " threads";
+      ASSERT_EQ(taken[static_cast<std::size_t>(k)], 1)
+          << "item " << k << ", " << threads << " threads";
   }
 }

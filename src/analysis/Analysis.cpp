@@ -128,7 +128,8 @@ void Analysis::restoreState(const std::string& bytes, const std::string& source)
     throw std::runtime_error(source + ": corrupt checkpoint: trailing bytes in the analysis state");
   if (!contacts_.consistent() || !sq_.consistent() || (gr_ && !gr_->consistent()) ||
       (profiles_ && !profiles_->consistent()))
-    throw std::runtime_error(source + ": corrupt checkpoint: an analysis series has the wrong size");
+    throw std::runtime_error(source +
+                             ": corrupt checkpoint: an analysis series has the wrong size");
 }
 
 } // namespace chute

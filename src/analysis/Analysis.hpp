@@ -10,8 +10,8 @@
 #include "analysis/ContactStatistics.hpp"
 #include "analysis/DepthProfiles.hpp"
 #include "analysis/PairCorrelation.hpp"
-#include "sim/Snapshot.hpp"
 #include "analysis/StructureFactor.hpp"
+#include "sim/Snapshot.hpp"
 
 namespace chute {
 

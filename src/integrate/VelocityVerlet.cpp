@@ -13,8 +13,7 @@ namespace {
 // Drift = true also moves the spheres, in the same pass over the columns, and returns whether
 // one ended up further than watch allows from its reference position. Without Drift, watch is
 // unused.
-template <bool Drift>
-bool kick(ParticleStore& s, double dt, const DriftWatch* watch) {
+template <bool Drift> bool kick(ParticleStore& s, double dt, const DriftWatch* watch) {
   const double dtf = 0.5 * dt;
   const double rot = dtf * kMass / kInertia; // invMass * m / I = 1/I for mobile, 0 for bed
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
@@ -63,6 +62,8 @@ bool verletFirstHalf(ParticleStore& s, double dt, const DriftWatch& watch) {
   return kick<true>(s, dt, &watch);
 }
 
-void verletSecondHalf(ParticleStore& s, double dt) { kick<false>(s, dt, nullptr); }
+void verletSecondHalf(ParticleStore& s, double dt) {
+  kick<false>(s, dt, nullptr);
+}
 
 } // namespace chute

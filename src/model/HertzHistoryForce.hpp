@@ -70,8 +70,8 @@ struct ContactState {
 // the law runs in float); it is benchmarked only, not used by the program.
 template <class Real>
 [[gnu::always_inline]] inline void contactForce(const ContactLaw& law, const ContactInput& in,
-                                                double sx, double sy, double sz,
-                                                ContactOutput& out, ContactState& next) {
+                                                double sx, double sy, double sz, ContactOutput& out,
+                                                ContactState& next) {
   const Real dx = static_cast<Real>(in.dx), dy = static_cast<Real>(in.dy),
              dz = static_cast<Real>(in.dz);
   const Real ivx = static_cast<Real>(in.vx), ivy = static_cast<Real>(in.vy),
@@ -171,10 +171,9 @@ template <class Real>
 // The same, with the pair's stored state updated in place: advanced in a time step, left exactly
 // as it was in a setup pass. Reads: in, law, s*. Writes: out, and in a step s*, touching, plastic.
 template <class Real>
-[[gnu::always_inline]] inline void evaluateContactAs(const ContactLaw& law, const ContactInput& in,
-                                                     double& sx, double& sy, double& sz,
-                                                     double& touching, double& plastic,
-                                                     ContactOutput& out) {
+[[gnu::always_inline]] inline void
+evaluateContactAs(const ContactLaw& law, const ContactInput& in, double& sx, double& sy, double& sz,
+                  double& touching, double& plastic, ContactOutput& out) {
   ContactState next;
   contactForce<Real>(law, in, sx, sy, sz, out, next);
   const bool write = law.advance > 0.0;

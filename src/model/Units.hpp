@@ -1,4 +1,5 @@
-// Reduced units of the whole code: lengths in d, masses in m, accelerations in g, times in tau = sqrt(d/g).
+// Reduced units of the whole code: lengths in d, masses in m, accelerations in g, times in tau =
+// sqrt(d/g).
 #pragma once
 
 namespace chute {

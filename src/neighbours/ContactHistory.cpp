@@ -12,8 +12,8 @@ namespace chute {
 void ContactHistory::resize(std::size_t pairs) {
   for (auto* c : {&sx, &sy, &sz, &touching, &plastic})
     c->resize(pairs);
-  // Zeroed in parallel: at a rebuild every ~13 steps a serial fill left the other thread idle
-  // (resize zeroes only a grown tail, serially, and it is small).
+    // Zeroed in parallel: at a rebuild every ~13 steps a serial fill left the other thread idle
+    // (resize zeroes only a grown tail, serially, and it is small).
 #pragma omp parallel
   {
     const IndexRange share = threadShare(static_cast<std::ptrdiff_t>(pairs));

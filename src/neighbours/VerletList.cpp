@@ -49,8 +49,8 @@ int rowsAround(int cy, int cz, int ny, int nz, std::size_t* rows) {
 // run. When the list is row-major (row order, or between reorders), each row of the 3 x 3 gives
 // one run, or two where x wraps (one again when nx = 3), and the runs ascend. Along the Morton
 // curve each cell is a run, the cell itself first. Returns the number of runs.
-int windowsAround(const CellList& cells, const std::size_t* rows, int rowCount,
-                  std::size_t own, int cx, Window* w) {
+int windowsAround(const CellList& cells, const std::size_t* rows, int rowCount, std::size_t own,
+                  int cx, Window* w) {
   const std::size_t nx = static_cast<std::size_t>(cells.nx());
   const std::size_t x = static_cast<std::size_t>(cx);
   int runs = 0;
@@ -81,8 +81,8 @@ int windowsAround(const CellList& cells, const std::size_t* rows, int rowCount,
 }
 } // namespace
 
-void VerletList::build(const ParticleStore& store, const PeriodicBox& box,
-                       const CellList& cells, double cutoff) {
+void VerletList::build(const ParticleStore& store, const PeriodicBox& box, const CellList& cells,
+                       double cutoff) {
   const std::size_t n = store.size();
   const double cut2 = cutoff * cutoff;
   const int nx = cells.nx(), ny = cells.ny(), nz = cells.nz();

@@ -8,25 +8,22 @@
 
 namespace chute {
 
-template <class T, std::size_t Alignment = 64>
-struct AlignedAllocator {
+template <class T, std::size_t Alignment = 64> struct AlignedAllocator {
   using value_type = T;
   AlignedAllocator() noexcept = default;
-  template <class U>
-  AlignedAllocator(const AlignedAllocator<U, Alignment>&) noexcept {}
-  template <class U>
-  struct rebind {
-    using other = AlignedAllocator<U, Alignment>;
-  };
+  template <class U> AlignedAllocator(const AlignedAllocator<U, Alignment>&) noexcept {}
+  template <class U> struct rebind { using other = AlignedAllocator<U, Alignment>; };
   T* allocate(std::size_t n) {
-    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{Alignment}));
+    return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{Alignment}));
   }
-  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t{Alignment}); }
-  template <class U>
-  bool operator==(const AlignedAllocator<U, Alignment>&) const noexcept { return true; }
+  void deallocate(T* p, std::size_t) noexcept {
+    ::operator delete (p, std::align_val_t{Alignment});
+  }
+  template <class U> bool operator==(const AlignedAllocator<U, Alignment>&) const noexcept {
+    return true;
+  }
 };
 
-template <class T>
-using AlignedVector = std::vector<T, AlignedAllocator<T>>;
+template <class T> using AlignedVector = std::vector<T, AlignedAllocator<T>>;
 
 } // namespace chute

@@ -21,8 +21,8 @@ template <class V> void applyOrder(V& col, const std::vector<std::uint32_t>& ord
 } // namespace
 
 std::size_t ParticleStore::mobileCount() const {
-  return static_cast<std::size_t>(std::count_if(invMass.begin(), invMass.end(),
-                                                [](double im) { return im > 0.0; }));
+  return static_cast<std::size_t>(
+      std::count_if(invMass.begin(), invMass.end(), [](double im) { return im > 0.0; }));
 }
 
 void ParticleStore::reserve(std::size_t n) {

@@ -21,8 +21,10 @@ void buildPile(const PileParams& p, const PeriodicBox& box, double bedTop, Rando
   for (std::int64_t k = 0; k < p.count; ++k) {
     const std::int64_t layer = k / (nx * ny);
     const std::int64_t inLayer = k % (nx * ny);
-    const double x = (static_cast<double>(inLayer % nx) + 0.5) * ax + rng.uniform(-p.jitter, p.jitter);
-    const double y = (static_cast<double>(inLayer / nx) + 0.5) * ay + rng.uniform(-p.jitter, p.jitter);
+    const double x =
+        (static_cast<double>(inLayer % nx) + 0.5) * ax + rng.uniform(-p.jitter, p.jitter);
+    const double y =
+        (static_cast<double>(inLayer / nx) + 0.5) * ay + rng.uniform(-p.jitter, p.jitter);
     const double z = z0 + static_cast<double>(layer) * p.spacing + rng.uniform(-p.jitter, p.jitter);
     store.add(next++, ParticleType::Mobile, box.foldX(x), box.foldY(y), z);
     const std::size_t s = store.size() - 1;

@@ -8,7 +8,7 @@
 namespace chute {
 
 struct RoughBedParams {
-  double thickness = 1.2;    // d: spheres whose centres lie in a layer this thick are kept
+  double thickness = 1.2;       // d: spheres whose centres lie in a layer this thick are kept
   double packingFraction = 0.6; // of the random packing the layer is cut from
 };
 

@@ -93,8 +93,8 @@ void Simulation::permute(const std::vector<std::uint32_t>& order) {
 }
 
 std::size_t Simulation::bytes() const {
-  return store_.bytes() + cells_.bytes() + list_.bytes() + history_.bytes() +
-         pairForces_.bytes() + carry_.bytes() + heapBytes(x0_, y0_, z0_);
+  return store_.bytes() + cells_.bytes() + list_.bytes() + history_.bytes() + pairForces_.bytes() +
+         carry_.bytes() + heapBytes(x0_, y0_, z0_);
 }
 
 void Simulation::rebuild() {
@@ -116,7 +116,8 @@ void Simulation::rebuild() {
 void Simulation::computeForces(const ContactLaw& law) {
   const ExternalForce external{
       .gx = gx_, .gz = gz_, .damping = params_.globalDamping, .floorZ = floorZ_, .law = law};
-  computeContactForces(params_.kernel, law, store_, params_.box, list_, history_, pairForces_, &external);
+  computeContactForces(params_.kernel, law, store_, params_.box, list_, history_, pairForces_,
+                       &external);
 }
 
 void Simulation::step() {

@@ -4,8 +4,8 @@
 #include <cstdint>
 
 #include "kernels/ContactKernel.hpp"
-#include "neighbours/ContactHistory.hpp"
 #include "neighbours/CellList.hpp"
+#include "neighbours/ContactHistory.hpp"
 #include "neighbours/VerletList.hpp"
 #include "particles/ParticleStore.hpp"
 #include "sim/SimulationParams.hpp"
@@ -14,10 +14,10 @@ namespace chute {
 
 // Everything a step depends on, in slot order: restoring it continues a run bit for bit.
 struct SimulationState {
-  ParticleStore particles;            // including the forces of the last step
-  VerletList list;                    // pairs i, j (the per-particle indices are rebuilt)
-  ContactHistory history;             // parallel to list
-  AlignedVector<double> x0, y0, z0;   // positions at the last rebuild
+  ParticleStore particles;          // including the forces of the last step
+  VerletList list;                  // pairs i, j (the per-particle indices are rebuilt)
+  ContactHistory history;           // parallel to list
+  AlignedVector<double> x0, y0, z0; // positions at the last rebuild
   std::int64_t step = 0;
   std::int64_t rebuilds = 0;
   double thetaDeg = 0;

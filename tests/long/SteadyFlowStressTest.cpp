@@ -6,11 +6,11 @@
 
 #include "analysis/Analysis.hpp"
 #include "app/InRunAnalysis.hpp"
-#include "sim/Snapshot.hpp"
+#include "app/InitialState.hpp"
 #include "config/RunConfig.hpp"
 #include "model/Units.hpp"
-#include "app/InitialState.hpp"
 #include "sim/Simulation.hpp"
+#include "sim/Snapshot.hpp"
 
 using namespace chute;
 
