@@ -18,8 +18,10 @@
 
 #include "KillMoments.hpp"
 #include "ScratchFiles.hpp"
+#include "app/RunCheckpoints.hpp"
 #include "config/Settings.hpp"
 #include "io/Checkpoint.hpp"
+#include "protocol/TiltProtocolState.hpp"
 
 namespace fs = std::filesystem;
 
@@ -189,13 +191,13 @@ TEST(Resume, QuickSweepRunsEveryStageAndResumesAfterAKill) {
 }
 
 namespace {
-// The samples of the average under way in a checkpoint's protocol state ("average N ..."), or
+// The samples of the average under way in a checkpoint's protocol state, or
 // -1 when the file cannot be read (not written yet, or being replaced).
 long samplesInAverage(const fs::path& file) {
   try {
     const std::string st = chute::readCheckpoint(file.string()).protocolState;
-    const auto at = st.find("\naverage ");
-    return at == std::string::npos ? 0 : std::stol(st.substr(at + 9));
+    const std::string state = chute::splitCheckpointTag(st).second;
+    return static_cast<long>(chute::decodeTiltProtocolState(state).averageKe.size());
   } catch (const std::exception&) {
     return -1;
   }

@@ -162,13 +162,13 @@ TEST(Stationarity, ARecentDriftThatAWiderFitWouldAverageAwayIsNotSteady) {
 
 TEST(Stationarity, ASlowRelaxationIsNotSteadyUntilItHasMostlyDecayed) {
   // KE relaxing as 230 + x(t), x = 60 exp(-t / 360 tau), in 10 tau blocks: a transient as slow as
-  // the 26 degree one of the first full default run. The trend projects a drift of (200/360) x over the
-  // 200 tau average, below 5% of 230 + x only once x < 22.75, i.e. t > 349 tau at the fit's
+  // the 26 degree one of the first full default run. The trend projects a drift of (200/360) x over
+  // the 200 tau average, below 5% of 230 + x only once x < 22.75, i.e. t > 349 tau at the fit's
   // centre. The old test (5 blocks, 5% over their 40 tau) passed it at once: (40/360) x / KE is
   // 2% at t = 50 tau.
   auto ke = [](double t) { return 230.0 + 60.0 * std::exp(-t / 360.0); };
   auto verdictAt = [&](int lastBlock) { // the fit's 10 blocks centre on 10 (lastBlock - 4) tau
-    StationarityTest s; // the defaults: 10 blocks, the drift projected over 20
+    StationarityTest s;                 // the defaults: 10 blocks, the drift projected over 20
     for (int b = 0; b <= lastBlock; ++b)
       s.add(ke(10.0 * b + 5.0), 0.55);
     return s.verdict();
@@ -259,7 +259,8 @@ TEST(TiltProtocol, RunsEveryStageAndBracketsTheAngleOfRepose) {
                 toString(r.state), r.tSteady, r.ke, r.phi);
   ASSERT_EQ(host.rows.size(), 3u);
   EXPECT_EQ(host.rows[0].thetaDeg, 24.0);
-  EXPECT_TRUE(host.rows[0].state == AngleState::Flowing || host.rows[0].state == AngleState::Unsteady);
+  EXPECT_TRUE(host.rows[0].state == AngleState::Flowing ||
+              host.rows[0].state == AngleState::Unsteady);
   EXPECT_GT(host.rows[0].ke, 1e-3) << "the pile flows at 24 degrees";
   EXPECT_EQ(host.rows[1].thetaDeg, 8.0);
   EXPECT_EQ(host.rows[1].state, AngleState::Stopped);
@@ -579,24 +580,10 @@ TEST(TiltProtocol, AnAverageReportsTheDriftOfTheLineThroughItsConfigurations) {
   EXPECT_NEAR(row.keDrift, keDrift, 1e-9 * std::fabs(keDrift));
   EXPECT_NEAR(row.phiDrift, phiDrift, 1e-9 * std::fabs(phiDrift) + 1e-15);
 
-  // Kept exactly by the protocol's state; a state from before the drifts reads them as NaN.
+  // Kept exactly by the protocol's state (TiltProtocolStateTest reads states from before them).
   TiltProtocol copy(p, BulkRegion{1.0, 1.0});
   copy.restore(protocol.state());
   ASSERT_EQ(copy.results().size(), 1u);
   EXPECT_EQ(copy.results()[0].keDrift, row.keDrift);
   EXPECT_EQ(copy.results()[0].phiDrift, row.phiDrift);
-  std::string old = protocol.state();
-  const auto at = old.find("\nrows 1\n");
-  ASSERT_NE(at, std::string::npos);
-  old.replace(at, 8, "\nresults 1\n");
-  const auto end = old.find('\n', at + 11);
-  const auto cut = old.rfind(' ', old.rfind(' ', end - 1) - 1); // the row's last two fields
-  old.erase(cut, end - cut);
-  TiltProtocol older(p, BulkRegion{1.0, 1.0});
-  older.restore(old);
-  ASSERT_EQ(older.results().size(), 1u);
-  EXPECT_EQ(older.results()[0].ke, row.ke);
-  EXPECT_EQ(older.results()[0].configurations, row.configurations);
-  EXPECT_TRUE(std::isnan(older.results()[0].keDrift));
-  EXPECT_TRUE(std::isnan(older.results()[0].phiDrift));
 }

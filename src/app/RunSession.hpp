@@ -13,24 +13,18 @@
 
 #include "analysis/Analysis.hpp"
 #include "app/InRunAnalysis.hpp"
+#include "app/InitialState.hpp"
 #include "app/ProgressBar.hpp"
+#include "app/RunCheckpoints.hpp"
+#include "app/RunFolder.hpp"
 #include "app/SweepTable.hpp"
 #include "config/RunConfig.hpp"
 #include "io/Checkpoint.hpp"
 #include "io/DumpWriter.hpp"
 #include "io/ThermoWriter.hpp"
 #include "protocol/TiltProtocol.hpp"
-#include "app/InitialState.hpp"
 
 namespace chute {
-
-struct RunOptions {
-  std::string outDir;
-  bool quiet = false; // no progress bar
-  bool plots = true;  // draw PNGs with the tools/ scripts when python3 + matplotlib exist
-};
-
-inline constexpr const char* kCheckpointFile = "checkpoint.chk";
 
 class RunSession : public ProtocolHost {
 public:
@@ -78,14 +72,42 @@ public:
   const std::string& checkpointTag() const { return tag_; }
 
 private:
+  // What the mode changes, decided once (choicesFor) rather than at each place it matters.
+  struct ModeChoices {
+    bool inRunAnalysis = false;   // samples the analysis as it steps (a plain run)
+    bool ownCheckpoints = false;  // checkpoints from advance(): no protocol asks (a plain run)
+    bool writesTable = false;     // each row to its row.json and sweep.csv at once (a sweep)
+    bool folderIsAngle = false;   // the run folder is the row's angle folder (a branch)
+    bool clockFromZero = false;   // a fresh session counts its checkpoints from step 0; a
+                                  // branch's clock goes on from its source's
+    bool summaryHasAngle = false; // summary.json gives the row as "angle" (a branch)
+    bool keepsCheckpoint = false; // finish() leaves the checkpoint to the driver, which removes
+                                  // it once the row is safe (a branch)
+  };
+  static ModeChoices choicesFor(Mode mode);
+
   SweepRow rowFor(const AngleResult& r) const; // this session's row of an angle's result
   std::filesystem::path folderOf(const SweepRow& row) const;
   void writeCheckpoint(const Simulation& sim, const std::string& protocolState);
 
+  // The steps of finish().
+  struct StepRate {
+    bool stepped = false; // false when resumed at the very end: no rate, not a rate of 0
+    double perSecond = 0;
+  };
+  StepRate stepRate() const;
+  void writeFinalFiles(const Simulation& sim); // last thermo row and frame, final.data, in.lammps
+  void writeSummary(const Simulation& sim, const Observables& obs,
+                    const TiltProtocol* protocol) const;
+  void printSummary(const Simulation& sim, const Observables& obs,
+                    const TiltProtocol* protocol) const;
+  bool analyseRun(); // true when there is an analysis to plot
+  void drawRunPlots(bool analysed, bool sweep) const;
+
   Settings settings_;
   RunConfig cfg_;
   RunOptions opt_;
-  Mode mode_;
+  ModeChoices mode_;
   Start start_;
   std::string dir_;
   std::unique_ptr<ThermoWriter> thermo_;
@@ -103,40 +125,5 @@ private:
   std::optional<Analysis> angleAnalysis_;
   std::vector<SweepRow> rows_;
 };
-
-// Creates dir (and parents); throws when it exists and is not empty, so nothing is overwritten.
-void prepareRunFolder(const std::string& dir);
-
-// An advisory lock on a run folder (flock on dir/.chute.lock), held while this object lives and
-// released by the system when the process dies: two processes never write one folder (say a
-// `chute resume` started while the sweep it resumes still runs). Throws naming the folder.
-class FolderLock {
-public:
-  explicit FolderLock(const std::string& dir);
-  ~FolderLock();
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-
-private:
-  int fd_ = -1;
-};
-
-// A new run folder with config.toml, and the initial state (built, or read from init). A sweep
-// starts at its first angle, a run at theta.
-struct PreparedRun {
-  RunConfig cfg;
-  InitialState initial; // started with startSimulation(cfg.sim, ...)
-};
-enum class StartTilt { Theta, FirstSweepAngle };
-PreparedRun prepareRun(Settings& settings, const RunOptions& opt, StartTilt tilt);
-
-// A checkpoint's protocol state split into its tag line (see setCheckpointTag) and the rest.
-std::pair<std::string, std::string> splitCheckpointTag(const std::string& protocolState);
-// Cuts thermo.csv, dump.lammpstrj and dump.contacts of dir back to the checkpoint's lengths.
-void cutOutputsToCheckpoint(const std::string& dir, const Checkpoint& c);
-
-int runCommand(Settings& settings, const RunOptions& options);
-int sweepCommand(Settings& settings, const RunOptions& options);
-int resumeCommand(const std::string& runDir, const RunOptions& options);
 
 } // namespace chute

@@ -13,7 +13,7 @@
 
 #include "app/AnalyzeCommand.hpp"
 #include "app/BranchSweep.hpp"
-#include "app/RunSession.hpp"
+#include "app/RunCommands.hpp"
 #include "config/Settings.hpp"
 
 namespace {

@@ -3,9 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace chute {
 
@@ -97,29 +96,11 @@ StationarityVerdict StationarityTest::over(std::size_t n, bool& drifting) const 
   return v;
 }
 
-std::string StationarityTest::serialize() const {
-  std::ostringstream out;
-  out << ke_.size();
-  char buf[64];
-  for (std::size_t k = 0; k < ke_.size(); ++k) {
-    std::snprintf(buf, sizeof buf, " %a %a", ke_[k], phi_[k]);
-    out << buf;
-  }
-  return out.str();
-}
-
-void StationarityTest::deserialize(const std::string& text) {
-  std::istringstream in(text);
-  std::size_t n = 0;
-  if (!(in >> n))
-    throw std::runtime_error("corrupt protocol state: stationarity series");
-  reset();
-  for (std::size_t k = 0; k < n; ++k) {
-    std::string a, b;
-    if (!(in >> a >> b))
-      throw std::runtime_error("corrupt protocol state: stationarity series");
-    add(std::strtod(a.c_str(), nullptr), std::strtod(b.c_str(), nullptr));
-  }
+void StationarityTest::restore(std::vector<double> ke, std::vector<double> phi) {
+  if (ke.size() != phi.size())
+    throw std::invalid_argument("stationarity series: KE and phi differ in length");
+  ke_ = std::move(ke);
+  phi_ = std::move(phi);
 }
 
 } // namespace chute

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <cstddef>
-#include <string>
 #include <vector>
 
 namespace chute {
@@ -40,9 +39,11 @@ public:
   StationarityVerdict verdict() const;
   std::size_t blocks() const { return ke_.size(); }
 
-  // Exact text form for checkpoints (hex floats).
-  std::string serialize() const;
-  void deserialize(const std::string& text);
+  // The block means so far (a checkpoint keeps them), and a series put back from one; throws
+  // std::invalid_argument when the two differ in length.
+  const std::vector<double>& keMeans() const { return ke_; }
+  const std::vector<double>& phiMeans() const { return phi_; }
+  void restore(std::vector<double> ke, std::vector<double> phi);
 
 private:
   // The test over the last n blocks; drifting says whether the drift is above the allowance even

@@ -3,15 +3,14 @@
 
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <span>
-#include <sstream>
-#include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "analysis/BlockAverage.hpp"
+#include "protocol/TiltProtocolState.hpp"
 
 namespace chute {
 
@@ -25,12 +24,6 @@ Estimate blockMean(const std::vector<double>& v) {
   return b.pooled(10).estimate([](std::span<const double> s) { return s[1] / s[0]; });
 }
 
-std::string hex(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
-double unhex(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
 } // namespace
 
 const char* toString(AngleState s) {
@@ -197,212 +190,209 @@ std::string TiltProtocol::waitNote() const {
 void TiltProtocol::run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom) {
   if (!resumeFrom.empty())
     deserialize(resumeFrom);
-  const std::int64_t sampleSteps = steps(sim, p_.sampleEvery);
-  const auto perBlock = std::max<std::int64_t>(1, std::llround(p_.block / p_.sampleEvery));
-
   while (stage_ != Stage::Done) {
     sim.setTheta(theta_);
-    const std::string label = fmt::format("{:g} deg", theta_);
-    if (stage_ == Stage::Wait) {
-      sim.setGlobalDamping(0.0);
-      double ke = 0, phi = 0;
-      const std::string wait = "waiting for steady flow at " + label + " (" + waitNote() + ")";
-      for (std::int64_t k = 0; k < perBlock; ++k) {
-        host.advance(sim, sampleSteps, wait);
-        const Observables o = measure(sim, bulk_);
-        ke += o.keTrans / static_cast<double>(perBlock);
-        phi += o.phiBulk / static_cast<double>(perBlock);
-      }
-      series_.add(ke, phi);
-      waited_ += p_.block;
-      if (ke < p_.stopKE) {
-        stage_ = Stage::Relax;
-        waited_ = 0;
-      } else if (series_.verdict().steady) {
-        stage_ = Stage::Average;
-      } else if (waited_ >= p_.maxWait) {
-        // The last block, not an average: no error to give.
-        const double none = std::numeric_limits<double>::quiet_NaN();
-        results_.push_back({.thetaDeg = theta_,
-                            .state = AngleState::Unsteady,
-                            .tSteady = waited_,
-                            .ke = ke,
-                            .keErr = none,
-                            .phi = phi,
-                            .phiErr = none,
-                            .configurations = 0});
-        rowDone(sim, host);
-      }
-      host.maybeCheckpoint(sim, serialize());
-    } else if (stage_ == Stage::Average) {
-      const auto n = static_cast<std::size_t>(
-          std::max<std::int64_t>(1, std::llround(p_.average / p_.sampleEvery)));
-      // Sample by sample, with a checkpoint allowed after each: a resumed run continues the
-      // average where it was (the host's checkpoint carries its analysis of the samples).
-      bool stopped = false;
-      while (averageKe_.size() < n) {
-        host.advance(sim, sampleSteps, "averaging steady flow at " + label);
-        const Observables o = measure(sim, bulk_);
-        // A flow near the angle of repose may pass the test and still stop (footnote 5 applies
-        // whenever KE falls below stop_ke): the angle is then a stopped one, not an average of
-        // flow and rest.
-        if (o.keTrans < p_.stopKE) {
-          stopped = true;
-          break;
-        }
-        averageKe_.push_back(o.keTrans);
-        averagePhi_.push_back(o.phiBulk);
-        host.sample(sim, theta_, AngleState::Flowing);
-        if (averageKe_.size() < n)
-          host.maybeCheckpoint(sim, serialize());
-      }
-      if (stopped) {
-        averageKe_.clear();
-        averagePhi_.clear();
-        host.discardSamples();
-        stage_ = Stage::Relax;
-        waited_ = 0;
-        host.maybeCheckpoint(sim, serialize());
-        continue;
-      }
-      const Estimate k = blockMean(averageKe_), f = blockMean(averagePhi_);
-      AngleResult row{.thetaDeg = theta_,
-                      .state = AngleState::Flowing,
-                      .tSteady = waited_,
-                      .ke = k.value,
-                      .keErr = k.error,
-                      .phi = f.value,
-                      .phiErr = f.error,
-                      .configurations = static_cast<int>(n)};
-      // Over the window's length (n samples), as the stationarity test projects its drift; one
-      // sample has no trend to report.
-      if (n >= 2) {
-        const double across = static_cast<double>(n);
-        if (k.value > 0)
-          row.keDrift = fitTrend(averageKe_).slope * across / k.value;
-        row.phiDrift = fitTrend(averagePhi_).slope * across;
-      }
-      averageKe_.clear();
-      averagePhi_.clear();
-      results_.push_back(row);
-      rowDone(sim, host);
-      host.maybeCheckpoint(sim, serialize());
-    } else { // Relax (stopped at theta_) or TiltToZero (the stopped pile at theta = 0)
-      // Paper, footnote 5: extra global damping once KE < 1e-3 m g d, until KE < 1e-8 m g d.
-      sim.setGlobalDamping(p_.stopDamping);
-      const std::int64_t chunk = steps(sim, p_.staticSpacing);
-      // At least one chunk (waited_ is 0 on entry): a pile that was at rest before a change of
-      // tilt is not at rest after. A run resumed from a checkpoint taken in this loop tests the
-      // pile before it steps, as the uninterrupted loop does after that checkpoint.
-      double ke = measure(sim, bulk_).keTrans;
-      while (waited_ == 0 || (ke >= p_.restKE && waited_ < p_.maxRelax)) {
-        host.advance(sim, chunk, "relaxing the stopped pile at " + label);
-        waited_ += p_.staticSpacing;
-        ke = measure(sim, bulk_).keTrans;
-        host.maybeCheckpoint(sim, serialize());
-      }
-      std::vector<double> kes, phis;
-      for (int c = 0; c < p_.staticConfigs; ++c) {
-        if (c > 0)
-          host.advance(sim, chunk, "measuring the static pile at " + label);
-        const Observables o = measure(sim, bulk_);
-        kes.push_back(o.keTrans);
-        phis.push_back(o.phiBulk);
-        host.sample(sim, theta_, stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static);
-      }
-      const Estimate k = blockMean(kes), f = blockMean(phis);
-      results_.push_back(
-          {.thetaDeg = theta_,
-           .state = stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static,
-           .tSteady = waited_,
-           .ke = k.value,
-           .keErr = k.error,
-           .phi = f.value,
-           .phiErr = f.error,
-           .configurations = p_.staticConfigs,
-           .relaxed = ke < p_.restKE});
-      rowDone(sim, host);
-      host.maybeCheckpoint(sim, serialize());
+    switch (stage_) {
+    case Stage::Wait:
+      waitForSteadyFlow(sim, host);
+      break;
+    case Stage::Average:
+      average(sim, host);
+      break;
+    case Stage::Relax:
+    case Stage::TiltToZero:
+      relaxAndMeasurePile(sim, host);
+      break;
+    case Stage::Done:
+      break;
     }
   }
+}
+
+std::string TiltProtocol::label() const {
+  return fmt::format("{:g} deg", theta_);
+}
+
+void TiltProtocol::startRelax() {
+  stage_ = Stage::Relax;
+  waited_ = 0;
+}
+
+// One block of the wait: its means join the series, which says whether the flow has stopped, is
+// steady, or has been waited for as long as allowed.
+void TiltProtocol::waitForSteadyFlow(Simulation& sim, ProtocolHost& host) {
+  sim.setGlobalDamping(0.0);
+  const auto [ke, phi] = blockMeans(sim, host);
+  series_.add(ke, phi);
+  waited_ += p_.block;
+  if (ke < p_.stopKE) {
+    startRelax();
+  } else if (series_.verdict().steady) {
+    stage_ = Stage::Average;
+  } else if (waited_ >= p_.maxWait) {
+    // The last block, not an average: no error to give.
+    const double none = std::numeric_limits<double>::quiet_NaN();
+    results_.push_back({.thetaDeg = theta_,
+                        .state = AngleState::Unsteady,
+                        .tSteady = waited_,
+                        .ke = ke,
+                        .keErr = none,
+                        .phi = phi,
+                        .phiErr = none,
+                        .configurations = 0});
+    rowDone(sim, host);
+  }
+  host.maybeCheckpoint(sim, serialize());
+}
+
+std::pair<double, double> TiltProtocol::blockMeans(Simulation& sim, ProtocolHost& host) {
+  const std::int64_t sampleSteps = steps(sim, p_.sampleEvery);
+  const auto perBlock = std::max<std::int64_t>(1, std::llround(p_.block / p_.sampleEvery));
+  const std::string wait = "waiting for steady flow at " + label() + " (" + waitNote() + ")";
+  double ke = 0, phi = 0;
+  for (std::int64_t k = 0; k < perBlock; ++k) {
+    host.advance(sim, sampleSteps, wait);
+    const Observables o = measure(sim, bulk_);
+    ke += o.keTrans / static_cast<double>(perBlock);
+    phi += o.phiBulk / static_cast<double>(perBlock);
+  }
+  return {ke, phi};
+}
+
+void TiltProtocol::average(Simulation& sim, ProtocolHost& host) {
+  const auto n = static_cast<std::size_t>(
+      std::max<std::int64_t>(1, std::llround(p_.average / p_.sampleEvery)));
+  if (!sampleAverage(sim, host, n)) {
+    averageKe_.clear();
+    averagePhi_.clear();
+    host.discardSamples();
+    startRelax();
+    host.maybeCheckpoint(sim, serialize());
+    return;
+  }
+  const AngleResult row = averageRow(n);
+  averageKe_.clear();
+  averagePhi_.clear();
+  results_.push_back(row);
+  rowDone(sim, host);
+  host.maybeCheckpoint(sim, serialize());
+}
+
+// Sample by sample, with a checkpoint allowed after each: a resumed run continues the average
+// where it was (the host's checkpoint carries its analysis of the samples).
+bool TiltProtocol::sampleAverage(Simulation& sim, ProtocolHost& host, std::size_t samples) {
+  const std::int64_t sampleSteps = steps(sim, p_.sampleEvery);
+  while (averageKe_.size() < samples) {
+    host.advance(sim, sampleSteps, "averaging steady flow at " + label());
+    const Observables o = measure(sim, bulk_);
+    // A flow near the angle of repose may pass the test and still stop (footnote 5 applies
+    // whenever KE falls below stop_ke): the angle is then a stopped one, not an average of flow
+    // and rest.
+    if (o.keTrans < p_.stopKE)
+      return false;
+    averageKe_.push_back(o.keTrans);
+    averagePhi_.push_back(o.phiBulk);
+    host.sample(sim, theta_, AngleState::Flowing);
+    if (averageKe_.size() < samples)
+      host.maybeCheckpoint(sim, serialize());
+  }
+  return true;
+}
+
+AngleResult TiltProtocol::averageRow(std::size_t samples) const {
+  const Estimate k = blockMean(averageKe_), f = blockMean(averagePhi_);
+  AngleResult row{.thetaDeg = theta_,
+                  .state = AngleState::Flowing,
+                  .tSteady = waited_,
+                  .ke = k.value,
+                  .keErr = k.error,
+                  .phi = f.value,
+                  .phiErr = f.error,
+                  .configurations = static_cast<int>(samples)};
+  // Over the window's length, as the stationarity test projects its drift; one sample has no
+  // trend to report.
+  if (samples >= 2) {
+    const double across = static_cast<double>(samples);
+    if (k.value > 0)
+      row.keDrift = fitTrend(averageKe_).slope * across / k.value;
+    row.phiDrift = fitTrend(averagePhi_).slope * across;
+  }
+  return row;
+}
+
+// Relax (stopped at theta_) or TiltToZero (the stopped pile at theta = 0).
+void TiltProtocol::relaxAndMeasurePile(Simulation& sim, ProtocolHost& host) {
+  // Paper, footnote 5: extra global damping once KE < 1e-3 m g d, until KE < 1e-8 m g d.
+  sim.setGlobalDamping(p_.stopDamping);
+  const std::int64_t chunk = steps(sim, p_.staticSpacing);
+  const double ke = relax(sim, host, chunk);
+  results_.push_back(measurePile(sim, host, chunk, ke < p_.restKE));
+  rowDone(sim, host);
+  host.maybeCheckpoint(sim, serialize());
+}
+
+double TiltProtocol::relax(Simulation& sim, ProtocolHost& host, std::int64_t chunk) {
+  // At least one chunk (waited_ is 0 on entry): a pile that was at rest before a change of tilt
+  // is not at rest after. A run resumed from a checkpoint taken in this loop tests the pile
+  // before it steps, as the uninterrupted loop does after that checkpoint.
+  double ke = measure(sim, bulk_).keTrans;
+  while (waited_ == 0 || (ke >= p_.restKE && waited_ < p_.maxRelax)) {
+    host.advance(sim, chunk, "relaxing the stopped pile at " + label());
+    waited_ += p_.staticSpacing;
+    ke = measure(sim, bulk_).keTrans;
+    host.maybeCheckpoint(sim, serialize());
+  }
+  return ke;
+}
+
+AngleResult TiltProtocol::measurePile(Simulation& sim, ProtocolHost& host, std::int64_t chunk,
+                                      bool relaxed) {
+  const AngleState state = stage_ == Stage::Relax ? AngleState::Stopped : AngleState::Static;
+  std::vector<double> kes, phis;
+  for (int c = 0; c < p_.staticConfigs; ++c) {
+    if (c > 0)
+      host.advance(sim, chunk, "measuring the static pile at " + label());
+    const Observables o = measure(sim, bulk_);
+    kes.push_back(o.keTrans);
+    phis.push_back(o.phiBulk);
+    host.sample(sim, theta_, state);
+  }
+  const Estimate k = blockMean(kes), f = blockMean(phis);
+  return {.thetaDeg = theta_,
+          .state = state,
+          .tSteady = waited_,
+          .ke = k.value,
+          .keErr = k.error,
+          .phi = f.value,
+          .phiErr = f.error,
+          .configurations = p_.staticConfigs,
+          .relaxed = relaxed};
 }
 
 std::string TiltProtocol::serialize() const {
-  std::ostringstream out;
-  out << "stage " << static_cast<int>(stage_) << "\nangle " << angleIndex_ << " " << hex(theta_)
-      << " " << hex(waited_) << "\nseries " << series_.serialize() << "\nrows " << results_.size()
-      << "\n";
-  for (const auto& r : results_)
-    out << hex(r.thetaDeg) << " " << static_cast<int>(r.state) << " " << hex(r.tSteady) << " "
-        << hex(r.ke) << " " << hex(r.keErr) << " " << hex(r.phi) << " " << hex(r.phiErr) << " "
-        << r.configurations << " " << hex(r.keDrift) << " " << hex(r.phiDrift) << "\n";
-  out << "average " << averageKe_.size();
-  for (std::size_t k = 0; k < averageKe_.size(); ++k)
-    out << " " << hex(averageKe_[k]) << " " << hex(averagePhi_[k]);
-  out << "\n";
-  return out.str();
+  TiltProtocolState s;
+  s.stage = static_cast<int>(stage_);
+  s.angleIndex = angleIndex_;
+  s.theta = theta_;
+  s.waited = waited_;
+  s.seriesKe = series_.keMeans();
+  s.seriesPhi = series_.phiMeans();
+  s.rows = results_;
+  s.averageKe = averageKe_;
+  s.averagePhi = averagePhi_;
+  return encodeTiltProtocolState(s);
 }
 
-void TiltProtocol::deserialize(const std::string& text) {
-  std::istringstream in(text);
-  std::string word, a, b;
-  int stage = 0;
-  std::size_t n = 0;
-  auto fail = [] { throw std::runtime_error("corrupt protocol state in checkpoint"); };
-  if (!(in >> word >> stage) || word != "stage" || stage < 0 || stage > 4)
-    fail();
-  if (!(in >> word >> angleIndex_ >> a >> b) || word != "angle")
-    fail();
-  theta_ = unhex(a);
-  waited_ = unhex(b);
-  in >> word;
-  if (word != "series")
-    fail();
-  std::string line;
-  std::getline(in, line);
-  series_.deserialize(line);
-  // "results": the rows of states written before the window drifts, which stay NaN.
-  if (!(in >> word >> n) || (word != "rows" && word != "results"))
-    fail();
-  const bool drifts = word == "rows";
-  results_.clear();
-  for (std::size_t k = 0; k < n; ++k) {
-    AngleResult r;
-    std::string t, ts, ke, kee, phi, phie, ked, phid;
-    int st = 0;
-    if (!(in >> t >> st >> ts >> ke >> kee >> phi >> phie >> r.configurations))
-      fail();
-    if (drifts) {
-      if (!(in >> ked >> phid))
-        fail();
-      r.keDrift = unhex(ked);
-      r.phiDrift = unhex(phid);
-    }
-    r.thetaDeg = unhex(t);
-    r.state = static_cast<AngleState>(st);
-    r.tSteady = unhex(ts);
-    r.ke = unhex(ke);
-    r.keErr = unhex(kee);
-    r.phi = unhex(phi);
-    r.phiErr = unhex(phie);
-    results_.push_back(r);
-  }
-  // The samples of an average under way (absent in states written before there were any).
-  averageKe_.clear();
-  averagePhi_.clear();
-  if (in >> word) {
-    std::size_t m = 0;
-    if (word != "average" || !(in >> m))
-      fail();
-    for (std::size_t k = 0; k < m; ++k) {
-      std::string ke, phi;
-      if (!(in >> ke >> phi))
-        fail();
-      averageKe_.push_back(unhex(ke));
-      averagePhi_.push_back(unhex(phi));
-    }
-  }
-  stage_ = static_cast<Stage>(stage);
+void TiltProtocol::deserialize(const std::string& state) {
+  TiltProtocolState s = decodeTiltProtocolState(state);
+  stage_ = static_cast<Stage>(s.stage);
+  angleIndex_ = s.angleIndex;
+  theta_ = s.theta;
+  waited_ = s.waited;
+  series_.restore(std::move(s.seriesKe), std::move(s.seriesPhi));
+  results_ = std::move(s.rows);
+  averageKe_ = std::move(s.averageKe);
+  averagePhi_ = std::move(s.averagePhi);
 }
 
 } // namespace chute

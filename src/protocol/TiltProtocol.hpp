@@ -95,9 +95,10 @@ public:
   // maybeCheckpoint.
   void run(Simulation& sim, ProtocolHost& host, const std::string& resumeFrom = "");
   const std::vector<AngleResult>& results() const { return results_; }
-  // Loads a state written by maybeCheckpoint (run() with resumeFrom does the same).
+  // Loads a state written by maybeCheckpoint, or the hex text of an older chute's checkpoint
+  // (run() with resumeFrom does the same).
   void restore(const std::string& state) { deserialize(state); }
-  // The exact state, as maybeCheckpoint hands it to the host.
+  // The exact state, as maybeCheckpoint hands it to the host: binary (TiltProtocolState.hpp).
   std::string state() const { return serialize(); }
 
   // Branch runs (chute sweep --branches). Begin at the angle with this index instead of the
@@ -126,7 +127,21 @@ public:
 private:
   enum class Stage { Wait, Average, Relax, TiltToZero, Done };
   std::string serialize() const;
-  void deserialize(const std::string& text);
+  void deserialize(const std::string& state);
+  // The stages, each run() step one of them: a block of the wait for steady flow, the average,
+  // and a stopped (Relax) or tilted (TiltToZero) pile relaxed with damping, then measured.
+  void waitForSteadyFlow(Simulation& sim, ProtocolHost& host);
+  void average(Simulation& sim, ProtocolHost& host);
+  void relaxAndMeasurePile(Simulation& sim, ProtocolHost& host);
+  // Their parts: the KE and phi of one block; the average's samples (false: the flow stopped
+  // during it); the damped relaxation (returns the KE it ended with); the static pile's row.
+  std::pair<double, double> blockMeans(Simulation& sim, ProtocolHost& host);
+  bool sampleAverage(Simulation& sim, ProtocolHost& host, std::size_t samples);
+  double relax(Simulation& sim, ProtocolHost& host, std::int64_t chunk);
+  AngleResult measurePile(Simulation& sim, ProtocolHost& host, std::int64_t chunk, bool relaxed);
+  AngleResult averageRow(std::size_t samples) const;
+  void startRelax();
+  std::string label() const; // the tilt, as the progress line names it
   void nextAngle();
   // After the row of a flowing, unsteady or stopped angle: the next stage, or Done at stopAfter.
   void rowDone(Simulation& sim, ProtocolHost& host);

@@ -1,0 +1,80 @@
+// A run folder's checkpoints: RunSession writing them on its schedule, the tag split off the
+// protocol state, and the outputs cut back to a checkpoint's lengths for a resume.
+#include "app/RunCheckpoints.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "app/RunFiles.hpp"
+#include "app/RunSession.hpp"
+
+namespace fs = std::filesystem;
+
+namespace chute {
+
+namespace {
+std::uint64_t fileBytes(const fs::path& p) {
+  std::error_code ec;
+  const auto n = fs::file_size(p, ec);
+  return ec ? 0 : n;
+}
+} // namespace
+
+void RunSession::maybeCheckpoint(const Simulation& sim, const std::string& protocolState) {
+  if (checkpointSteps_ <= 0)
+    return;
+  if (lastCheckpoint_ < 0) // the schedule counts from the start, or from where this process began
+    lastCheckpoint_ = start_ == Start::Fresh && mode_.clockFromZero ? 0 : sim.stepCount();
+  if (sim.stepCount() - lastCheckpoint_ < checkpointSteps_)
+    return;
+  writeCheckpoint(sim, protocolState);
+}
+
+void RunSession::checkpointNow(const Simulation& sim, const std::string& protocolState) {
+  if (checkpointSteps_ > 0)
+    writeCheckpoint(sim, protocolState);
+}
+
+void RunSession::writeCheckpoint(const Simulation& sim, const std::string& protocolState) {
+  const fs::path out(dir_);
+  Checkpoint c;
+  c.configToml = settings_.toToml();
+  c.protocolState = tag_.empty() ? protocolState : tag_ + "\n" + protocolState;
+  c.thermoBytes = fileBytes(out / kThermoFile);
+  c.dumpBytes = fileBytes(out / kDumpFile);
+  c.contactBytes = fileBytes(out / kContactsFile);
+  c.state = sim.exportState();
+  if (angleAnalysis_)
+    c.analysisState = angleAnalysis_->saveState();
+  chute::writeCheckpoint((out / kCheckpointFile).string(), c);
+  lastCheckpoint_ = sim.stepCount();
+}
+
+std::pair<std::string, std::string> splitCheckpointTag(const std::string& protocolState) {
+  if (protocolState.rfind("branch", 0) != 0)
+    return {"", protocolState};
+  const auto eol = protocolState.find('\n');
+  if (eol == std::string::npos)
+    return {protocolState, ""};
+  return {protocolState.substr(0, eol), protocolState.substr(eol + 1)};
+}
+
+void cutOutputsToCheckpoint(const std::string& dirName, const Checkpoint& c) {
+  const fs::path dir(dirName);
+  // What follows the checkpoint is written again, the same bit for bit.
+  for (auto [name, bytes] :
+       {std::pair{kThermoFile, c.thermoBytes}, std::pair{kDumpFile, c.dumpBytes},
+        std::pair{kContactsFile, c.contactBytes}}) {
+    const fs::path f = dir / name;
+    if (fs::exists(f)) {
+      if (fileBytes(f) < bytes)
+        throw std::runtime_error(fmt::format("{}: shorter than the checkpoint says ({} < {} bytes)",
+                                             f.string(), fileBytes(f), bytes));
+      fs::resize_file(f, bytes);
+    }
+  }
+}
+
+} // namespace chute
