@@ -1,6 +1,8 @@
 // The branch jobs in a local pool of processes: which goes first, their command lines, failures.
+#include "app/StopRequest.hpp"
 #include "app/BranchPool.hpp"
 
+#include <csignal>
 #include <algorithm>
 #include <deque>
 #include <iostream>
@@ -98,8 +100,17 @@ void runBranchesLocally(const fs::path& root, const SavedSettings& src, int jobs
   ProcessPool<Job> pool("a branch process", "the branches");
   std::vector<std::string> failures;
   int finished = 0;
-  while (!queue.empty() || pool.running() > 0) {
-    while (static_cast<int>(pool.running()) < jobs && !queue.empty()) {
+  // A stop request (SIGTERM, SIGINT) goes on to every branch once; each writes its checkpoint
+  // and exits with kExitStopped, and no new branch starts.
+  bool forwarded = false;
+  const auto passOnStop = [&] {
+    if (stopRequested() && !forwarded) {
+      pool.signalAll(SIGTERM);
+      forwarded = true;
+    }
+  };
+  while ((!queue.empty() && !stopRequested()) || pool.running() > 0) {
+    while (static_cast<int>(pool.running()) < jobs && !queue.empty() && !stopRequested()) {
       const Job j = queue.pop();
       const JobStatus st = restartIfUnstarted(statusOf(root, j));
       pool.start(commandOf(root, j, st, opt), logOf(root, j), threads, j);
@@ -108,8 +119,12 @@ void runBranchesLocally(const fs::path& root, const SavedSettings& src, int jobs
                                  st.status == Status::Running ? "continuing" : "started", label(j),
                                  threads, logOf(root, j).string());
     }
-    const auto [j, ended] = pool.waitAny();
-    if (ended.succeeded()) {
+    passOnStop(); // a signal that came while a branch was starting
+    const auto [j, ended] = pool.waitAny(passOnStop);
+    if (ended.exitCode() == kExitStopped && stopRequested()) {
+      if (!opt.quiet)
+        std::cerr << fmt::format("chute: the {} branch stopped at its checkpoint\n", label(j));
+    } else if (ended.succeeded()) {
       ++finished;
       if (!opt.quiet)
         std::cerr << fmt::format("chute: the {} branch is done ({} finished, {} running, {} "
@@ -121,6 +136,10 @@ void runBranchesLocally(const fs::path& root, const SavedSettings& src, int jobs
       failures.push_back(failureOf(root, j, ended));
     }
   }
+  if (stopRequested() && failures.empty())
+    throw StopRequested(fmt::format("the branches wrote their checkpoints; continue with chute "
+                                    "resume {}",
+                                    root.string()));
   if (!failures.empty()) {
     std::string all;
     for (const auto& f : failures)

@@ -1,6 +1,7 @@
 // A run folder's checkpoints: RunSession writing them on its schedule, the tag split off the
 // protocol state, and the outputs cut back to a checkpoint's lengths for a resume.
 #include "app/RunCheckpoints.hpp"
+#include "app/StopRequest.hpp"
 
 #include <filesystem>
 #include <stdexcept>
@@ -23,6 +24,14 @@ std::uint64_t fileBytes(const fs::path& p) {
 } // namespace
 
 void RunSession::maybeCheckpoint(const Simulation& sim, const std::string& protocolState) {
+  // A stop request is served at the first chance to checkpoint: every step of a plain run, the
+  // next sample or block end of the protocol.
+  if (stopRequested()) {
+    writeCheckpoint(sim, protocolState);
+    throw StopRequested(fmt::format("{} at t = {:.6g} tau: the checkpoint is written; continue "
+                                    "with chute resume {}",
+                                    signalName(stopSignal()), sim.time(), dir_));
+  }
   if (checkpointSteps_ <= 0)
     return;
   if (lastCheckpoint_ < 0) // the schedule counts from the start, or from where this process began

@@ -14,6 +14,7 @@
 #include "app/AnalyzeCommand.hpp"
 #include "app/BranchSweep.hpp"
 #include "app/RunCommands.hpp"
+#include "app/StopRequest.hpp"
 #include "config/Settings.hpp"
 
 namespace {
@@ -26,6 +27,7 @@ std::string defaultRunFolder() {
 } // namespace
 
 int main(int argc, char** argv) {
+  chute::installStopHandlers();
   CLI::App app{"chute: DEM of dense granular flow down a rough incline "
                "(Silbert et al., Granular 'glass' transition).\n"
                "Units: d (diameter), m (mass), g (gravity), tau = sqrt(d/g).\n"
@@ -183,6 +185,9 @@ int main(int argc, char** argv) {
     if (*sweep && branches)
       return chute::branchSweepCommand(settings, opt, branchOpt);
     return *sweep ? chute::sweepCommand(settings, opt) : chute::runCommand(settings, opt);
+  } catch (const chute::StopRequested& e) {
+    std::cerr << "chute: stopped by " << e.what() << "\n";
+    return chute::kExitStopped;
   } catch (const std::exception& e) {
     std::cerr << "chute: error: " << e.what() << "\n";
     return 1;
