@@ -9,7 +9,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(CHUTE_NATIVE "Tune for this machine's CPU (-march=native); off keeps binaries portable" OFF)
+# As GROMACS picks its SIMD level from the build host, the default build is tuned for the CPU that
+# builds it; OFF gives a portable x86-64 binary. Both give the same results bit for bit (no FMA
+# contraction, no fast-math; tools/check-portable.sh compares them).
+option(CHUTE_NATIVE "Tune for the CPU that builds (-march=native); OFF: a portable binary" ON)
 option(CHUTE_AVX512 "With CHUTE_NATIVE, let the compiler use AVX-512 too (off: AVX2 at most)" OFF)
 option(CHUTE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CHUTE_BUILD_BENCH "Build the Google Benchmark binaries" ON)
