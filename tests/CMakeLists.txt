@@ -38,3 +38,4 @@ target_link_libraries(chute_long_tests PRIVATE chute_app GTest::gtest_main chute
 chute_test_fixtures(chute_long_tests)
 gtest_discover_tests(chute_long_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 3600 LABELS long)
 add_subdirectory(python)
+add_subdirectory(fuzz)

@@ -2,7 +2,9 @@
 #include "app/SweepTable.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -37,6 +39,19 @@ Estimate estimateFrom(const nlohmann::json& j) {
     e.error = numberFrom(j.value("error", nlohmann::json()));
   }
   return e;
+}
+
+// A count held in an int: a whole number from 0 to INT_MAX (a JSON 2e300 converted to int would
+// be undefined behaviour).
+int countFrom(const nlohmann::json& j, const char* key) {
+  const bool whole = j.is_number_unsigned() ? j.get<std::uint64_t>() <= INT_MAX
+                     : j.is_number_integer()
+                         ? j.get<std::int64_t>() >= 0 && j.get<std::int64_t>() <= INT_MAX
+                         : false;
+  if (!whole)
+    throw std::invalid_argument(
+        fmt::format("'{}' = {}: expected a whole number from 0 to {}", key, j.dump(), INT_MAX));
+  return static_cast<int>(j.get<std::int64_t>());
 }
 
 int stateOrder(AngleState s) {
@@ -102,7 +117,7 @@ SweepRow readRowFile(const std::string& path) {
     // Absent from the row files of runs from before the window drifts were reported.
     row.r.keDrift = numberFrom(js.value("ke_drift", nlohmann::json()));
     row.r.phiDrift = numberFrom(js.value("phi_drift", nlohmann::json()));
-    row.r.configurations = js.at("configurations").get<int>();
+    row.r.configurations = countFrom(js.at("configurations"), "configurations");
     row.kn = js.at("kn").get<double>();
     row.zc = estimateFrom(js.at("z_c"));
     row.nc = estimateFrom(js.at("n_c"));

@@ -114,6 +114,9 @@ RunConfig RunConfig::from(Settings& s) {
 }
 
 bool fitsCellList(double side, double skin) {
+  // The cell list counts its cells in an int: a side of more cells than that is not cut.
+  if (!(side / (kDiameter + skin) < 1.0e9))
+    return false;
   return CellList::cellsAcross(side, kDiameter + skin) >= CellList::kMinCellsAcross;
 }
 
@@ -128,7 +131,9 @@ double minBoxSide(double skin) {
   return side;
 }
 
-double stiffTimeStep(double dt, double kn, double stiffKn) { return dt * std::sqrt(kn / stiffKn); }
+double stiffTimeStep(double dt, double kn, double stiffKn) {
+  return dt * std::sqrt(kn / stiffKn);
+}
 
 SavedSettings settingsFromToml(const std::string& toml, const std::string& file) {
   SavedSettings s;

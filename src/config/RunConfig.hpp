@@ -4,10 +4,10 @@
 #include <string>
 
 #include "config/Settings.hpp"
+#include "protocol/TiltProtocol.hpp"
 #include "setup/PileBuilder.hpp"
 #include "setup/RoughBed.hpp"
 #include "sim/Observables.hpp"
-#include "protocol/TiltProtocol.hpp"
 #include "sim/SimulationParams.hpp"
 
 namespace chute {
@@ -19,11 +19,11 @@ struct RunConfig {
   BulkRegion bulk;
   double time = 30;         // tau
   double thermoEvery = 0.1; // tau
-  double dumpEvery = 5;    // tau
+  double dumpEvery = 5;     // tau
   std::uint64_t seed = 1;
-  std::string init;        // LAMMPS data file, or empty to build bed and pile
-  double analyzeEvery = 2; // tau between analysis samples, 0 = off
-  double analyzeFrom = 10; // tau of the first analysis sample
+  std::string init;            // LAMMPS data file, or empty to build bed and pile
+  double analyzeEvery = 2;     // tau between analysis samples, 0 = off
+  double analyzeFrom = 10;     // tau of the first analysis sample
   double checkpointEvery = 10; // tau between exact checkpoints, 0 = off
   TiltProtocolParams protocol; // the sweep's angles, windows, criteria and thresholds
   // The sweep's stiff point at the lowest listed angle that flowed steadily (paper, Fig. 4 "*").

@@ -15,9 +15,9 @@ struct SettingSpec {
   std::string unit;
   std::string help;
   double lo = 0, hi = 0; // allowed range for Real and Integer
-  bool loOpen = false;          // lo itself excluded
+  bool loOpen = false;   // lo itself excluded
   std::vector<std::string> choices = {};
-  std::string range() const;    // human-readable range, for --help and errors
+  std::string range() const; // human-readable range, for --help and errors
 };
 
 // Values are held as validated text, parsed on read. Every error is a std::invalid_argument

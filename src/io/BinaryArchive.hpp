@@ -25,7 +25,8 @@ public:
   }
   template <class T, class A> void column(const std::vector<T, A>& v) {
     pod<std::uint64_t>(v.size());
-    buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty())
+      buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   // The visitor form: an accumulator's visit(archive) names its fields once, for both ways.
   template <class T, class A> void operator()(const std::vector<T, A>& v) { column(v); }
@@ -59,7 +60,8 @@ public:
   template <class T, class A> void column(std::vector<T, A>& v, std::uint64_t expected) {
     const auto n = pod<std::uint64_t>();
     if (n != expected)
-      throw std::runtime_error(fmt::format("{}: corrupt checkpoint: a column has {} entries, expected {}", source_, n, expected));
+      throw std::runtime_error(fmt::format(
+          "{}: corrupt checkpoint: a column has {} entries, expected {}", source_, n, expected));
     read(v, n);
   }
   template <class T, class A> void operator()(std::vector<T, A>& v) {
@@ -67,21 +69,26 @@ public:
   }
   template <class T> void operator()(T& v) { v = pod<T>(); }
   bool done() const { return at_ == b_.size(); }
+  std::size_t remaining() const { return b_.size() - at_; }
 
 private:
+  // The length is checked against what is left before anything is reserved for it.
   template <class T, class A> void read(std::vector<T, A>& v, std::uint64_t n) {
     if (n > (b_.size() - at_) / sizeof(T))
-      fail();
+      fail(fmt::format("a column of {} entries of {} bytes", n, sizeof(T)));
     v.resize(n);
-    std::memcpy(v.data(), b_.data() + at_, n * sizeof(T));
+    if (n > 0) // an empty vector's data() may be null, which memcpy must not get
+      std::memcpy(v.data(), b_.data() + at_, n * sizeof(T));
     at_ += n * sizeof(T);
   }
   void need(std::uint64_t n) const {
     if (n > b_.size() - at_)
-      fail();
+      fail(fmt::format("a record of {} bytes", n));
   }
-  [[noreturn]] void fail() const {
-    throw std::runtime_error(fmt::format("{}: corrupt checkpoint: a record runs past the end", source_));
+  [[noreturn]] void fail(const std::string& record) const {
+    throw std::runtime_error(
+        fmt::format("{}: corrupt checkpoint: {} runs past the end (expected at most {} bytes)",
+                    source_, record, b_.size() - at_));
   }
   const std::string& b_;
   std::string source_;

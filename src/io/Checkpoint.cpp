@@ -5,6 +5,8 @@
 // not as corrupt). Version 1 and 2 files still load.
 #include "io/Checkpoint.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -15,6 +17,7 @@
 
 #include "io/AtomicFile.hpp"
 #include "io/BinaryArchive.hpp"
+#include "model/Units.hpp"
 
 namespace chute {
 
@@ -32,6 +35,77 @@ template <class Store, class F> void eachColumn(Store& p, F&& f) {
   for (auto* c : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
                   &p.tx, &p.ty, &p.tz, &p.invMass})
     f(*c);
+}
+
+// Bytes a particle and a pair take in the payload: the counts are checked against what is left
+// before any column is reserved.
+constexpr std::uint64_t kParticleBytes =
+    16 * sizeof(double) + sizeof(std::int32_t) + sizeof(ParticleType) + 3 * sizeof(double);
+constexpr std::uint64_t kPairBytes = 2 * sizeof(std::uint32_t) + 5 * sizeof(double);
+
+// What a Simulation may be built from: ids unique and in range, types known, the inverse mass
+// of the type, every number finite, pairs i < j within the store and unrepeated, flags 0 or 1.
+void checkState(const SimulationState& s, const std::string& path) {
+  auto bad = [&](const std::string& what) {
+    throw std::runtime_error(fmt::format("{}: corrupt checkpoint: {}", path, what));
+  };
+  const ParticleStore& p = s.particles;
+  const std::size_t n = p.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto t = static_cast<int>(p.type[k]);
+    if (t != 1 && t != 2)
+      bad(fmt::format("slot {} has type {}, expected 1 (mobile) or 2 (frozen bed)", k, t));
+    const double invMass = p.type[k] == ParticleType::Mobile ? 1.0 / kMass : 0.0;
+    if (p.invMass[k] != invMass)
+      bad(fmt::format("slot {} of type {} has inverse mass {}, expected {}", k, t, p.invMass[k],
+                      invMass));
+    if (p.id[k] < 1)
+      bad(fmt::format("slot {} has id {}, expected 1 to {}", k, p.id[k], INT32_MAX));
+  }
+  static constexpr const char* names[] = {"x",  "y",  "z",  "vx", "vy", "vz", "wx", "wy",
+                                          "wz", "fx", "fy", "fz", "tx", "ty", "tz", "invMass"};
+  int c = 0;
+  eachColumn(p, [&](const auto& col) {
+    for (std::size_t k = 0; k < n; ++k)
+      if (!std::isfinite(col[k]))
+        bad(fmt::format("slot {} has {} = {}, expected a finite number", k, names[c], col[k]));
+    ++c;
+  });
+  for (const auto& [col, name] :
+       {std::pair{&s.x0, "x0"}, std::pair{&s.y0, "y0"}, std::pair{&s.z0, "z0"}})
+    for (std::size_t k = 0; k < n; ++k)
+      if (!std::isfinite((*col)[k]))
+        bad(fmt::format("slot {} has {} = {}, expected a finite number", k, name, (*col)[k]));
+  {
+    std::vector<std::int32_t> ids(p.id.begin(), p.id.end());
+    std::sort(ids.begin(), ids.end());
+    if (const auto it = std::adjacent_find(ids.begin(), ids.end()); it != ids.end())
+      bad(fmt::format("atom id {} is repeated", *it));
+  }
+  const std::size_t pairs = s.list.i.size();
+  std::vector<std::uint64_t> keys(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const std::uint32_t i = s.list.i[k], j = s.list.j[k];
+    if (!(i < j && j < n))
+      bad(fmt::format("pair {} joins slots {} and {}, expected i < j < {}", k, i, j, n));
+    keys[k] = std::uint64_t{i} << 32 | j;
+    const ContactHistory& h = s.history;
+    if (!std::isfinite(h.sx[k]) || !std::isfinite(h.sy[k]) || !std::isfinite(h.sz[k]))
+      bad(fmt::format("pair {} has a non-finite tangential displacement", k));
+    if ((h.touching[k] != 0.0 && h.touching[k] != 1.0) ||
+        (h.plastic[k] != 0.0 && h.plastic[k] != 1.0))
+      bad(fmt::format("pair {} has flags touching = {}, plastic = {}, expected 0 or 1", k,
+                      h.touching[k], h.plastic[k]));
+  }
+  std::sort(keys.begin(), keys.end());
+  if (const auto it = std::adjacent_find(keys.begin(), keys.end()); it != keys.end())
+    bad(fmt::format("the pair of slots {} and {} is repeated", *it >> 32, *it & 0xffffffffu));
+  if (s.step < 0 || s.rebuilds < 0)
+    bad(fmt::format("step {} and rebuild count {}, expected both >= 0", s.step, s.rebuilds));
+  if (!(s.thetaDeg >= 0 && s.thetaDeg <= 90))
+    bad(fmt::format("tilt {} degrees, expected 0 to 90", s.thetaDeg));
+  if (!(s.globalDamping >= 0 && std::isfinite(s.globalDamping)))
+    bad(fmt::format("global damping {}, expected a finite number >= 0", s.globalDamping));
 }
 } // namespace
 
@@ -57,8 +131,8 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
   w.pod<std::uint64_t>(s.list.i.size());
   w.column(s.list.i);
   w.column(s.list.j);
-  for (const auto* h : {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching,
-                        &s.history.plastic})
+  for (const auto* h :
+       {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching, &s.history.plastic})
     w.column(*h);
   w.text(c.analysisState);
   const std::string& payload = w.bytes();
@@ -86,8 +160,8 @@ Checkpoint readCheckpoint(const std::string& path) {
   std::uint64_t n = 0, hash = 0;
   std::memcpy(&n, file.data() + 8, sizeof n);
   if (n != file.size() - 24) // file.size() >= 24, checked above
-    throw std::runtime_error(fmt::format(
-        "{}: truncated checkpoint: {} bytes, expected {}", path, file.size(), 8 + 8 + n + 8));
+    throw std::runtime_error(fmt::format("{}: truncated checkpoint: {} bytes, expected {}", path,
+                                         file.size(), 8 + 8 + n + 8));
   const std::string payload = file.substr(16, n);
   std::memcpy(&hash, file.data() + 16 + n, sizeof hash);
   if (hash != fnv1a(payload))
@@ -116,6 +190,11 @@ Checkpoint readCheckpoint(const std::string& path) {
   s.thetaDeg = r.pod<double>();
   s.globalDamping = r.pod<double>();
   const auto particles = r.pod<std::uint64_t>();
+  if (particles > r.remaining() / kParticleBytes || particles > UINT32_MAX)
+    throw std::runtime_error(fmt::format(
+        "{}: corrupt checkpoint: {} particles, expected at most {} in the {} bytes left", path,
+        particles, std::min<std::uint64_t>(r.remaining() / kParticleBytes, UINT32_MAX),
+        r.remaining()));
   eachColumn(s.particles, [&](auto& col) { r.column(col, particles); });
   r.column(s.particles.id, particles);
   r.column(s.particles.type, particles);
@@ -123,18 +202,20 @@ Checkpoint readCheckpoint(const std::string& path) {
   r.column(s.y0, particles);
   r.column(s.z0, particles);
   const auto pairs = r.pod<std::uint64_t>();
+  if (pairs > r.remaining() / kPairBytes || pairs > UINT32_MAX)
+    throw std::runtime_error(fmt::format(
+        "{}: corrupt checkpoint: {} pairs, expected at most {} in the {} bytes left", path, pairs,
+        std::min<std::uint64_t>(r.remaining() / kPairBytes, UINT32_MAX), r.remaining()));
   r.column(s.list.i, pairs);
   r.column(s.list.j, pairs);
-  for (auto* h : {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching,
-                  &s.history.plastic})
+  for (auto* h :
+       {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching, &s.history.plastic})
     r.column(*h, pairs);
   if (version >= '2')
     c.analysisState = r.text();
   if (!r.done())
     throw std::runtime_error(fmt::format("{}: corrupt checkpoint: trailing bytes", path));
-  for (std::size_t k = 0; k < pairs; ++k)
-    if (s.list.i[k] >= particles || s.list.j[k] >= particles)
-      throw std::runtime_error(fmt::format("{}: corrupt checkpoint: pair {} names a missing slot", path, k));
+  checkState(s, path);
   return c;
 }
 

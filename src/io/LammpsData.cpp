@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -18,19 +20,32 @@
 namespace chute {
 
 namespace {
+// A periodic coordinate may lie outside the box (LAMMPS remaps it); as in LAMMPS, whose image
+// flags hold 10 bits, by at most 512 box lengths.
+constexpr double kMaxImages = 512;
+// The shortest Atoms line: 7 one-character fields, 6 separators and the newline.
+constexpr std::uintmax_t kMinAtomLineBytes = 14;
+// Box sides beyond 2^21 d do not fit the cell list (21 bits a direction in its Morton codes).
+constexpr double kMaxBoxSide = 2097152.0;
+
 struct Reader {
   std::string path;
   std::ifstream in;
   int line = 0;
-  [[noreturn]] void fail(const std::string& what) const {
-    throw std::runtime_error(fmt::format("{}:{}: {}", path, line, what));
+  std::string comment; // the comment of the last line next() returned, '#' excluded
+  [[noreturn]] void fail(const std::string& what) const { failAt(line, what); }
+  [[noreturn]] void failAt(int at, const std::string& what) const {
+    throw std::runtime_error(fmt::format("{}:{}: {}", path, at, what));
   }
   bool next(std::string& s) {
     while (std::getline(in, s)) {
       ++line;
       const auto hash = s.find('#');
-      if (hash != std::string::npos)
+      comment.clear();
+      if (hash != std::string::npos) {
+        comment = s.substr(hash + 1);
         s.erase(hash);
+      }
       if (s.find_first_not_of(" \t\r") != std::string::npos)
         return true;
     }
@@ -41,59 +56,117 @@ struct Reader {
 bool isSectionHeader(const std::string& s) {
   static const char* names[] = {"Atoms", "Velocities", "Masses", "Pair Coeffs", "Bonds"};
   for (const char* n : names)
-    if (s.find(n) != std::string::npos && std::isalpha(static_cast<unsigned char>(s[s.find_first_not_of(" \t")])))
+    if (s.find(n) != std::string::npos &&
+        std::isalpha(static_cast<unsigned char>(s[s.find_first_not_of(" \t")])))
       return true;
   return false;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos)
+    return {};
+  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
+}
+
+// "<lo> <hi> xlo xhi": finite bounds, lo < hi, and a side the cell list can hold.
+void readBounds(Reader& r, const std::string& s, const char* axis, double& lo, double& hi) {
+  if (!std::isnan(lo))
+    r.fail(fmt::format("a second '{0}lo {0}hi' line", axis));
+  std::istringstream ls(s);
+  if (!(ls >> lo >> hi) || !std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo))
+    r.fail(fmt::format("expected '<{0}lo> <{0}hi> {0}lo {0}hi' with finite {0}lo < {0}hi", axis));
+  if (hi - lo > kMaxBoxSide)
+    r.fail(fmt::format("box side {} = {} d, expected at most {} d", axis, hi - lo, kMaxBoxSide));
+}
+
+// x - lo folded into [0, L), refused more than kMaxImages box lengths out.
+double wrapped(const Reader& r, long long id, const char* axis, double v, double lo, double l) {
+  const double images = std::floor((v - lo) / l);
+  if (!(images >= -kMaxImages && images < kMaxImages))
+    r.fail(fmt::format("atom {} has {} = {}, more than {} periodic box lengths outside the box", id,
+                       axis, v, kMaxImages));
+  const PeriodicBox box{l, l};
+  return box.foldX(v - lo);
 }
 } // namespace
 
 LammpsState readLammpsData(const std::string& path) {
-  Reader r{path, std::ifstream(path)};
+  Reader r{path, std::ifstream(path), 0, {}};
   if (!r.in)
     throw std::runtime_error(fmt::format("{}: cannot open LAMMPS data file", path));
+  std::error_code ec;
+  const std::uintmax_t fileBytes = std::filesystem::file_size(path, ec);
+  if (ec)
+    throw std::runtime_error(fmt::format("{}: cannot read the size of the LAMMPS data file", path));
   std::string s;
   if (!std::getline(r.in, s))
     r.fail("empty file, expected a LAMMPS data file");
   ++r.line;
   long long natoms = -1;
-  double xlo = NAN, xhi = NAN, ylo = NAN, yhi = NAN;
+  double xlo = NAN, xhi = NAN, ylo = NAN, yhi = NAN, zlo = NAN, zhi = NAN;
+  bool inSection = false;
   // Header: counts and box, up to the first section keyword.
   while (r.next(s)) {
     std::istringstream ls(s);
     if (s.find("atoms") != std::string::npos && !(s.find("atom types") != std::string::npos)) {
+      if (natoms >= 0)
+        r.fail("a second '<count> atoms' line");
       if (!(ls >> natoms) || natoms < 0)
         r.fail("expected '<count> atoms'");
+      // Each atom needs a line of its own: a count the file cannot hold is refused before
+      // anything is reserved for it.
+      if (natoms > INT32_MAX)
+        r.fail(
+            fmt::format("{} atoms: expected at most {} (atom ids are 32-bit)", natoms, INT32_MAX));
+      const std::uintmax_t room = (fileBytes + 1) / kMinAtomLineBytes;
+      if (static_cast<std::uintmax_t>(natoms) > room)
+        r.fail(fmt::format("{} atoms: the file of {} bytes holds at most {} Atoms lines", natoms,
+                           fileBytes, room));
     } else if (s.find("xlo xhi") != std::string::npos) {
-      if (!(ls >> xlo >> xhi) || !(xhi > xlo))
-        r.fail("expected '<xlo> <xhi> xlo xhi' with xhi > xlo");
+      readBounds(r, s, "x", xlo, xhi);
     } else if (s.find("ylo yhi") != std::string::npos) {
-      if (!(ls >> ylo >> yhi) || !(yhi > ylo))
-        r.fail("expected '<ylo> <yhi> ylo yhi' with yhi > ylo");
+      readBounds(r, s, "y", ylo, yhi);
+    } else if (s.find("zlo zhi") != std::string::npos) {
+      readBounds(r, s, "z", zlo, zhi);
     } else if (s.find("xy xz yz") != std::string::npos) {
       r.fail("triclinic boxes are not supported");
     } else if (isSectionHeader(s)) {
+      inSection = true;
       break;
     }
   }
   if (natoms < 0)
     r.fail("no '<count> atoms' line in the header");
-  if (std::isnan(xlo) || std::isnan(ylo))
-    r.fail("header lacks 'xlo xhi' or 'ylo yhi'");
+  if (std::isnan(xlo) || std::isnan(ylo) || std::isnan(zlo))
+    r.fail("header lacks 'xlo xhi', 'ylo yhi' or 'zlo zhi'");
+  if (!inSection)
+    r.fail("no Atoms section");
 
   LammpsState st;
   st.box.lx = xhi - xlo;
   st.box.ly = yhi - ylo;
   std::map<long long, std::size_t> slotOf;
-  std::vector<std::array<double, 6>> vel;
-  std::vector<long long> velId;
-  bool haveAtoms = false;
+  struct Velocity {
+    long long id;
+    std::array<double, 6> v;
+    int line;
+  };
+  std::vector<Velocity> vel;
+  std::map<long long, int> velocityLine; // id -> line of its velocity
+  bool haveAtoms = false, haveVelocities = false;
   do {
-    std::string section = s.substr(s.find_first_not_of(" \t"));
-    section = section.substr(0, section.find_last_not_of(" \t\r") + 1);
+    const std::string section = trim(s);
     if (section.rfind("Atoms", 0) == 0) {
-      if (section.find("#") == std::string::npos && section != "Atoms" &&
-          section.find("sphere") == std::string::npos)
-        r.fail("Atoms section must be atom_style sphere");
+      if (haveAtoms)
+        r.fail("a second Atoms section");
+      // The comment names the atom style (LAMMPS's write_data writes 'Atoms # sphere').
+      std::string style;
+      std::istringstream(r.comment) >> style;
+      if (section != "Atoms" || (!style.empty() && style != "sphere"))
+        r.fail(fmt::format("expected 'Atoms' or 'Atoms # sphere' (atom_style sphere), found '{}'",
+                           trim(s + (r.comment.empty() ? "" : "#" + r.comment))));
+      st.particles.reserve(static_cast<std::size_t>(natoms));
       for (long long a = 0; a < natoms; ++a) {
         if (!r.next(s))
           r.fail(fmt::format("file ends after {} of {} atoms", a, natoms));
@@ -101,34 +174,58 @@ LammpsState readLammpsData(const std::string& path) {
         long long id, type;
         double diam, dens, x, y, z;
         if (!(ls >> id >> type >> diam >> dens >> x >> y >> z))
-          r.fail("expected 'id type diameter density x y z' (atom_style sphere)");
+          r.fail("expected 'id type diameter density x y z' (finite numbers, atom_style sphere)");
+        if (id < 1 || id > INT32_MAX)
+          r.fail(fmt::format("atom id {}: expected 1 to {}", id, INT32_MAX));
+        if (slotOf.count(id))
+          r.fail(fmt::format("atom id {} is repeated", id));
         if (type != 1 && type != 2)
-          r.fail(fmt::format("atom {} has type {}: expected 1 (mobile) or 2 (frozen bed)", id, type));
-        if (std::fabs(diam - kDiameter) > 1e-9)
-          r.fail(fmt::format("atom {} has diameter {}: chute models monodisperse spheres of d = 1", id, diam));
+          r.fail(
+              fmt::format("atom {} has type {}: expected 1 (mobile) or 2 (frozen bed)", id, type));
+        if (!std::isfinite(diam) || std::fabs(diam - kDiameter) > 1e-9)
+          r.fail(fmt::format("atom {} has diameter {}: chute models monodisperse spheres of d = 1",
+                             id, diam));
         const double mass = dens * kSphereVolume;
         // The bed's mass matters too: with bed_damping_mass = half it is m in the law.
-        if (std::fabs(mass - kMass) > 1e-9)
+        if (!std::isfinite(mass) || std::fabs(mass - kMass) > 1e-9)
           r.fail(fmt::format("atom {} has mass {}: expected density 6/pi (m = 1)", id, mass));
         if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
           r.fail(fmt::format("atom {} has a non-finite position", id));
-        if (id < 1 || id > INT32_MAX || slotOf.count(id))
-          r.fail(fmt::format("atom id {} is out of range or repeated", id));
+        // The box is open in z: a mobile sphere must start inside it (LAMMPS would lose it).
+        if (type == 1 && !(z >= zlo && z <= zhi))
+          r.fail(fmt::format("mobile atom {} has z = {}: expected zlo {} <= z <= zhi {}", id, z,
+                             zlo, zhi));
+        const double px = wrapped(r, id, "x", x, xlo, st.box.lx);
+        const double py = wrapped(r, id, "y", y, ylo, st.box.ly);
         slotOf[id] = st.particles.size();
         st.particles.add(static_cast<std::int32_t>(id),
-                         type == 1 ? ParticleType::Mobile : ParticleType::Bed, x - xlo, y - ylo, z);
+                         type == 1 ? ParticleType::Mobile : ParticleType::Bed, px, py, z);
       }
       haveAtoms = true;
     } else if (section.rfind("Velocities", 0) == 0) {
+      if (haveVelocities)
+        r.fail("a second Velocities section");
+      haveVelocities = true;
+      vel.reserve(static_cast<std::size_t>(natoms));
       for (long long a = 0; a < natoms; ++a) {
         if (!r.next(s))
           r.fail(fmt::format("file ends after {} of {} velocities", a, natoms));
         std::istringstream ls(s);
-        long long id;
-        std::array<double, 6> v{};
-        if (!(ls >> id >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5]))
-          r.fail("expected 'id vx vy vz wx wy wz' (atom_style sphere)");
-        velId.push_back(id);
+        Velocity v{0, {}, r.line};
+        auto& w = v.v;
+        if (!(ls >> v.id >> w[0] >> w[1] >> w[2] >> w[3] >> w[4] >> w[5]))
+          r.fail("expected 'id vx vy vz wx wy wz' (finite numbers, atom_style sphere)");
+        if (v.id < 1 || v.id > INT32_MAX)
+          r.fail(fmt::format("atom id {}: expected 1 to {}", v.id, INT32_MAX));
+        if (const auto it = velocityLine.find(v.id); it != velocityLine.end())
+          r.fail(fmt::format("atom {} has a second velocity (the first on line {})", v.id,
+                             it->second));
+        velocityLine[v.id] = r.line;
+        for (double c : w)
+          if (!std::isfinite(c))
+            r.fail(fmt::format("atom {} has a non-finite velocity", v.id));
+        if (haveAtoms && !slotOf.count(v.id))
+          r.fail(fmt::format("Velocities names atom {} that is not in Atoms", v.id));
         vel.push_back(v);
       }
     } else {
@@ -150,16 +247,16 @@ LammpsState readLammpsData(const std::string& path) {
   } while (true);
   if (!haveAtoms)
     r.fail("no Atoms section");
-  for (std::size_t m = 0; m < vel.size(); ++m) {
-    auto it = slotOf.find(velId[m]);
+  for (const Velocity& v : vel) {
+    auto it = slotOf.find(v.id);
     if (it == slotOf.end())
-      r.fail(fmt::format("Velocities names atom {} that is not in Atoms", velId[m]));
+      r.failAt(v.line, fmt::format("Velocities names atom {} that is not in Atoms", v.id));
     auto& p = st.particles;
     const std::size_t k = it->second;
     if (!p.isMobile(k))
       continue; // the bed is frozen whatever the file says
-    p.vx[k] = vel[m][0], p.vy[k] = vel[m][1], p.vz[k] = vel[m][2];
-    p.wx[k] = vel[m][3], p.wy[k] = vel[m][4], p.wz[k] = vel[m][5];
+    p.vx[k] = v.v[0], p.vy[k] = v.v[1], p.vz[k] = v.v[2];
+    p.wx[k] = v.v[3], p.wy[k] = v.v[4], p.wz[k] = v.v[5];
   }
   return st;
 }

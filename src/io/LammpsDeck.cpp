@@ -16,7 +16,8 @@ std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
   auto add = [&](const std::string& line) { s += line + "\n"; };
   add("# LAMMPS input equivalent to a chute run (written by chute). Units: d = m = g = 1.");
   add(fmt::format("# Hertz prefactors differ by 2 (LAMMPS sqrt(delta/4) vs chute sqrt(delta/d)), "
-                  "so k_n, k_t, gamma_n, gamma_t are x{}.", scale));
+                  "so k_n, k_t, gamma_n, gamma_t are x{}.",
+                  scale));
   add("units lj");
   add("atom_style sphere");
   add("dimension 3");
@@ -57,8 +58,9 @@ std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
   add(fmt::format("thermo {}", o.thermoEvery));
   add("thermo_modify norm no lost error");
   if (!o.dumpFile.empty()) {
-    add(fmt::format("dump final all custom {} {} id type x y z vx vy vz omegax omegay omegaz fx fy fz",
-                    o.dumpEvery > 0 ? o.dumpEvery : o.steps, o.dumpFile));
+    add(fmt::format(
+        "dump final all custom {} {} id type x y z vx vy vz omegax omegay omegaz fx fy fz",
+        o.dumpEvery > 0 ? o.dumpEvery : o.steps, o.dumpFile));
     add("dump_modify final sort id format float %.17g");
   }
   add(fmt::format("run {}", o.steps));

@@ -12,8 +12,8 @@ struct DeckOptions {
   std::string dataFile = "state.data"; // read_data target, relative to the deck
   long long steps = 1000;
   long long thermoEvery = 1000;
-  std::string dumpFile; // empty: no dump; else id type x y z v omega f, sorted by id, %.17g
-  long long dumpEvery = 0;   // 0: dump only at the end
+  std::string dumpFile;    // empty: no dump; else id type x y z v omega f, sorted by id, %.17g
+  long long dumpEvery = 0; // 0: dump only at the end
   // The plate under the bed (Simulation::floorZ, the level of the centres it holds): fix wall/gran
   // with the pair's law and no friction, its plane one radius lower; -inf (no bed) writes none.
   double floorZ = -std::numeric_limits<double>::infinity();

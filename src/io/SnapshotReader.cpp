@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <numeric>
 #include <stdexcept>
 #include <string_view>
@@ -12,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "io/ContactDumpWriter.hpp"
+#include "model/Units.hpp"
 
 namespace chute {
 
@@ -48,9 +51,25 @@ std::string trimmed(const std::string& s) {
   return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
 }
 
+// The shortest lines of the two formats: 12 (atoms) or 15 (contacts) one-character fields with
+// their separators and the newline. A count the rest of the file cannot hold is refused before
+// anything is reserved for it.
+constexpr std::uintmax_t kMinAtomLineBytes = 24;
+constexpr std::uintmax_t kMinContactLineBytes = 30;
+// Box sides beyond 2^21 d do not fit the cell list (21 bits a direction in its Morton codes).
+constexpr double kMaxBoxSide = 2097152.0;
+// Periodic coordinates outside the box are wrapped, as LAMMPS does, up to its image-flag range.
+constexpr double kMaxImages = 512;
+
+struct FrameHeader {
+  std::int64_t step = 0;
+  long long count = 0;
+  PeriodicBox box;
+  double xlo = 0, ylo = 0, zlo = 0, zhi = 0;
+};
+
 // The part of a frame both formats share: step, count, box. False at a clean end of file.
-bool readHeader(DumpLines& in, const char* countItem, std::int64_t& step, long long& count,
-                PeriodicBox& box) {
+bool readHeader(DumpLines& in, const char* countItem, std::uintmax_t minLineBytes, FrameHeader& h) {
   std::string line;
   if (!in.next(line))
     return false;
@@ -64,13 +83,20 @@ bool readHeader(DumpLines& in, const char* countItem, std::int64_t& step, long l
   };
   expect("ITEM: TIMESTEP");
   more("the time step");
-  if (!parse(trimmed(line), step))
-    in.fail(fmt::format("expected a time step, found '{}'", trimmed(line)));
+  if (!parse(trimmed(line), h.step) || h.step < 0)
+    in.fail(fmt::format("expected a time step >= 0, found '{}'", trimmed(line)));
   more(countItem);
   expect(std::string("ITEM: ") + countItem);
   more("a count");
-  if (!parse(trimmed(line), count) || count < 0)
+  if (!parse(trimmed(line), h.count) || h.count < 0)
     in.fail(fmt::format("expected a count, found '{}'", trimmed(line)));
+  if (h.count > INT32_MAX)
+    in.fail(fmt::format("count {}: expected at most {}", h.count, INT32_MAX));
+  const std::uintmax_t room = in.bytesLeft() / minLineBytes;
+  if (static_cast<std::uintmax_t>(h.count) > room)
+    in.fail(fmt::format("count {}: the {} bytes left in the file hold at most {} lines of the "
+                        "frame",
+                        h.count, in.bytesLeft(), room));
   more("ITEM: BOX BOUNDS");
   if (trimmed(line).rfind("ITEM: BOX BOUNDS", 0) != 0)
     in.fail(fmt::format("expected 'ITEM: BOX BOUNDS', found '{}'", trimmed(line)));
@@ -80,9 +106,25 @@ bool readHeader(DumpLines& in, const char* countItem, std::int64_t& step, long l
     const auto f = split(line);
     if (f.size() != 2 || !parse(f[0], lo[a]) || !parse(f[1], hi[a]) || !(hi[a] > lo[a]))
       in.fail("expected two box bounds 'lo hi' with hi > lo");
+    if (a < 2 && hi[a] - lo[a] > kMaxBoxSide)
+      in.fail(fmt::format("box side {} d: expected at most {} d", hi[a] - lo[a], kMaxBoxSide));
   }
-  box.lx = hi[0] - lo[0];
-  box.ly = hi[1] - lo[1];
+  h.box.lx = hi[0] - lo[0];
+  h.box.ly = hi[1] - lo[1];
+  h.xlo = lo[0];
+  h.ylo = lo[1];
+  h.zlo = lo[2];
+  h.zhi = hi[2];
+  return true;
+}
+
+// A periodic coordinate, relative to the box's lower bound, folded into [0, L); false when it
+// lies more than kMaxImages box lengths outside.
+bool wrap(double v, double l, double& out) {
+  const double images = std::floor(v / l);
+  if (!(images >= -kMaxImages && images < kMaxImages))
+    return false;
+  out = PeriodicBox{l, l}.foldX(v);
   return true;
 }
 } // namespace
@@ -90,13 +132,26 @@ bool readHeader(DumpLines& in, const char* countItem, std::int64_t& step, long l
 DumpLines::DumpLines(const std::string& path) : path_(path), in_(path) {
   if (!in_)
     throw std::runtime_error(fmt::format("{}: cannot open", path));
+  std::error_code ec;
+  bytes_ = std::filesystem::file_size(path, ec);
+  if (ec)
+    throw std::runtime_error(fmt::format("{}: cannot read its size", path));
 }
 
 bool DumpLines::next(std::string& line) {
   if (!std::getline(in_, line))
     return false;
   ++line_;
+  read_ += line.size() + 1;
   return true;
+}
+
+std::uintmax_t DumpLines::bytesLeft() {
+  // Measured again: a dump that a running simulation appends to grows while it is read.
+  std::error_code ec;
+  if (const auto now = std::filesystem::file_size(path_, ec); !ec)
+    bytes_ = now;
+  return read_ < bytes_ ? bytes_ - read_ : 0;
 }
 
 void DumpLines::fail(const std::string& what) const {
@@ -108,9 +163,12 @@ SnapshotReader::SnapshotReader(const std::string& particlePath, const std::strin
     : meta_(meta), particles_(particlePath), contacts_(contactPath) {}
 
 bool SnapshotReader::readParticleFrame(Snapshot& s) {
-  long long n = 0;
-  if (!readHeader(particles_, "NUMBER OF ATOMS", s.step, n, s.box))
+  FrameHeader h;
+  if (!readHeader(particles_, "NUMBER OF ATOMS", kMinAtomLineBytes, h))
     return false;
+  s.step = h.step;
+  s.box = h.box;
+  const long long n = h.count;
   std::string line;
   if (!particles_.next(line) || trimmed(line) != kAtomsHeader)
     particles_.fail(fmt::format("expected '{}'", kAtomsHeader));
@@ -118,6 +176,14 @@ bool SnapshotReader::readParticleFrame(Snapshot& s) {
   s.type.clear();
   for (auto* c : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz})
     c->clear();
+  const auto count = static_cast<std::size_t>(n);
+  s.id.reserve(count);
+  s.type.reserve(count);
+  for (auto* c : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz})
+    c->reserve(count);
+  std::vector<int> lines; // of each atom, for the messages on repeated ids
+  lines.reserve(count);
+  bool sorted = true;
   for (long long k = 0; k < n; ++k) {
     if (!particles_.next(line))
       particles_.fail(
@@ -130,11 +196,26 @@ bool SnapshotReader::readParticleFrame(Snapshot& s) {
     for (int c = 0; ok && c < 10; ++c)
       ok = parse(f[static_cast<std::size_t>(c + 2)], v[c]);
     if (!ok)
-      particles_.fail("expected 'id type x y z vx vy vz wx wy wz radius' with type 1 or 2");
+      particles_.fail("expected 'id type x y z vx vy vz wx wy wz radius' (finite numbers) with "
+                      "type 1 or 2");
+    if (id < 1)
+      particles_.fail(fmt::format("atom id {}: expected 1 to {}", id, INT32_MAX));
+    if (v[9] != kRadius)
+      particles_.fail(fmt::format("atom {} has radius {}: chute models monodisperse spheres of "
+                                  "radius {}",
+                                  id, v[9], kRadius));
+    if (type == 1 && !(v[2] >= h.zlo && v[2] <= h.zhi))
+      particles_.fail(fmt::format("mobile atom {} has z = {}: expected zlo {} <= z <= zhi {}", id,
+                                  v[2], h.zlo, h.zhi));
+    double x = 0, y = 0;
+    if (!wrap(v[0] - h.xlo, s.box.lx, x) || !wrap(v[1] - h.ylo, s.box.ly, y))
+      particles_.fail(fmt::format("atom {} lies more than {} periodic box lengths outside the box",
+                                  id, kMaxImages));
+    sorted = sorted && (s.id.empty() || id > s.id.back());
     s.id.push_back(id);
     s.type.push_back(type == 1 ? ParticleType::Mobile : ParticleType::Bed);
-    s.x.push_back(s.box.foldX(v[0]));
-    s.y.push_back(s.box.foldY(v[1]));
+    s.x.push_back(x);
+    s.y.push_back(y);
     s.z.push_back(v[2]);
     s.vx.push_back(v[3]);
     s.vy.push_back(v[4]);
@@ -142,33 +223,40 @@ bool SnapshotReader::readParticleFrame(Snapshot& s) {
     s.wx.push_back(v[6]);
     s.wy.push_back(v[7]);
     s.wz.push_back(v[8]);
+    lines.push_back(particles_.line());
   }
+  if (sorted)
+    return true;
   // DumpWriter writes in id order; a file from elsewhere may not.
-  if (!std::is_sorted(s.id.begin(), s.id.end())) {
-    std::vector<std::size_t> order(s.id.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](auto a, auto b) { return s.id[a] < s.id[b]; });
-    auto apply = [&](auto& col) {
-      auto copy = col;
-      for (std::size_t k = 0; k < order.size(); ++k)
-        col[k] = copy[order[k]];
-    };
-    apply(s.id);
-    apply(s.type);
-    for (auto* c : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz})
-      apply(*c);
+  std::vector<std::size_t> order(s.id.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) {
+    return s.id[a] != s.id[b] ? s.id[a] < s.id[b] : lines[a] < lines[b];
+  });
+  auto apply = [&](auto& col) {
+    auto copy = col;
+    for (std::size_t k = 0; k < order.size(); ++k)
+      col[k] = copy[order[k]];
+  };
+  apply(s.id);
+  apply(s.type);
+  apply(lines);
+  for (auto* c : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz})
+    apply(*c);
+  if (const auto it = std::adjacent_find(s.id.begin(), s.id.end()); it != s.id.end()) {
+    const auto k = static_cast<std::size_t>(it - s.id.begin());
+    throw std::runtime_error(fmt::format("{}:{}: atom id {} is repeated (first on line {})",
+                                         particles_.path(), lines[k + 1], *it, lines[k]));
   }
-  if (std::adjacent_find(s.id.begin(), s.id.end()) != s.id.end())
-    particles_.fail(fmt::format("frame of step {} repeats an atom id", s.step));
   return true;
 }
 
 bool SnapshotReader::next(Snapshot& s) {
-  std::int64_t step = 0;
-  long long n = 0;
-  PeriodicBox box;
-  if (!readHeader(contacts_, "NUMBER OF ENTRIES", step, n, box))
+  FrameHeader h;
+  if (!readHeader(contacts_, "NUMBER OF ENTRIES", kMinContactLineBytes, h))
     return false;
+  const std::int64_t step = h.step;
+  const long long n = h.count;
   std::string line;
   const std::string header = std::string("ITEM: ENTRIES ") + ContactDumpWriter::columns();
   if (!contacts_.next(line) || trimmed(line) != header)
@@ -179,7 +267,7 @@ bool SnapshotReader::next(Snapshot& s) {
     int plastic;
     int line;
   };
-  std::vector<Row> rows(static_cast<std::size_t>(n));
+  std::vector<Row> rows(static_cast<std::size_t>(n)); // n is bounded by the bytes left
   for (long long k = 0; k < n; ++k) {
     if (!contacts_.next(line))
       contacts_.fail(fmt::format("file ends inside the frame of step {} ({} of {} contacts read)",
@@ -191,10 +279,21 @@ bool SnapshotReader::next(Snapshot& s) {
       ok = parse(f[static_cast<std::size_t>(c + 2)], r.v[c]);
     ok = ok && parse(f[14], r.plastic) && (r.plastic == 0 || r.plastic == 1);
     if (!ok)
-      contacts_.fail(fmt::format("expected '{}' with id1 < id2 and plastic 0 or 1",
+      contacts_.fail(fmt::format("expected '{}' (finite numbers) with id1 < id2 and plastic 0 or 1",
                                  ContactDumpWriter::columns()));
     r.line = contacts_.line();
   }
+  // Each pair once: in pair order (which is the order of the contacts' slots, below), a repeat
+  // sits next to its first.
+  std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
+    return a.id1 != b.id1 ? a.id1 < b.id1 : a.id2 != b.id2 ? a.id2 < b.id2 : a.line < b.line;
+  });
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    if (rows[k].id1 == rows[k - 1].id1 && rows[k].id2 == rows[k - 1].id2)
+      throw std::runtime_error(fmt::format("{}:{}: the contact of atoms {} and {} is repeated "
+                                           "(first on line {})",
+                                           contacts_.path(), rows[k].line, rows[k].id1, rows[k].id2,
+                                           rows[k - 1].line));
 
   // The particle frame of the same step; earlier particle frames have no contacts: skip them.
   do {
