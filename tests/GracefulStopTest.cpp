@@ -21,17 +21,10 @@ namespace fs = std::filesystem;
 namespace {
 using chute::test::runChute;
 using chute::test::slurp;
+using chute::test::thermoWithoutRate;
 
 fs::path scratch(const std::string& name) {
   return chute::test::freshPath("chute_stop_", name);
-}
-
-std::string thermoWithoutRate(const fs::path& p) {
-  std::istringstream in(slurp(p));
-  std::string line, out;
-  while (std::getline(in, line))
-    out += line.substr(0, line.rfind(',')) + "\n";
-  return out;
 }
 
 // chute started as a child of this test (so that its exit status can be waited for), its

@@ -27,17 +27,9 @@ namespace fs = std::filesystem;
 
 namespace {
 using chute::test::slurp;
+using chute::test::thermoWithoutRate;
 fs::path scratch(const std::string& name) {
   return chute::test::freshPath("chute_resume_", name);
-}
-
-// thermo.csv without its last column (steps per wall-clock second, which no rerun repeats).
-std::string thermoWithoutRate(const fs::path& p) {
-  std::istringstream in(slurp(p));
-  std::string line, out;
-  while (std::getline(in, line))
-    out += line.substr(0, line.rfind(',')) + "\n";
-  return out;
 }
 
 // Long enough (about 2 s on a fast machine) that the random kill below lands inside the run.

@@ -39,6 +39,15 @@ inline std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// thermo.csv without its last column (steps per wall-clock second, which no rerun repeats).
+inline std::string thermoWithoutRate(const std::filesystem::path& p) {
+  std::istringstream in(slurp(p));
+  std::string line, out;
+  while (std::getline(in, line))
+    out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
 // The exit code and captured output of one run of the chute program.
 struct ChuteResult {
   int exitCode;
@@ -46,12 +55,15 @@ struct ChuteResult {
   std::string out;
 };
 
-// Runs CHUTE_BINARY with `args` on `threads` OpenMP threads, capturing stdout and stderr.
-inline ChuteResult runChute(const std::string& args, int threads = 2) {
+// Runs CHUTE_BINARY with `args` on `threads` OpenMP threads, capturing stdout and stderr;
+// `shellPrefix` runs first in the same shell (e.g. a ulimit).
+inline ChuteResult runChute(const std::string& args, int threads = 2,
+                            const std::string& shellPrefix = "") {
   const std::filesystem::path errFile = freshPath("chute_proc_", "stderr.txt");
   const std::filesystem::path outFile = freshPath("chute_proc_", "stdout.txt");
-  const std::string cmd = "OMP_NUM_THREADS=" + std::to_string(threads) + " " + CHUTE_BINARY + " " +
-                          args + " > " + outFile.string() + " 2> " + errFile.string();
+  const std::string cmd = shellPrefix + "OMP_NUM_THREADS=" + std::to_string(threads) + " " +
+                          CHUTE_BINARY + " " + args + " > " + outFile.string() + " 2> " +
+                          errFile.string();
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
 }

@@ -1,5 +1,6 @@
 // One dump-local frame per call, rows in (id1, id2) order.
 #include "io/ContactDumpWriter.hpp"
+#include "io/WriteFailure.hpp"
 
 #include <algorithm>
 #include <iterator>
@@ -43,7 +44,7 @@ void ContactDumpWriter::write(const Snapshot& s) {
   out_ << buf;
   out_.flush();
   if (!out_)
-    throw std::runtime_error("write failed: " + path_);
+    throwWriteFailure(path_);
 }
 
 } // namespace chute

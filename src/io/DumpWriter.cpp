@@ -1,5 +1,6 @@
 // One ITEM: TIMESTEP frame per call, appended, rows in id order.
 #include "io/DumpWriter.hpp"
+#include "io/WriteFailure.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -42,7 +43,7 @@ void DumpWriter::write(std::int64_t step, const ParticleStore& p, const Periodic
   out_ << buf;
   out_.flush();
   if (!out_)
-    throw std::runtime_error("write failed: " + path_);
+    throwWriteFailure(path_);
 }
 
 } // namespace chute

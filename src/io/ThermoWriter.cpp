@@ -1,5 +1,6 @@
 // CSV columns: step,t,theta,ke_trans,ke_rot,phi_bulk,vx_mean,surface,contacts,rebuilds,steps_per_s
 #include "io/ThermoWriter.hpp"
+#include "io/WriteFailure.hpp"
 
 #include <stdexcept>
 
@@ -25,7 +26,7 @@ void ThermoWriter::write(const ThermoRow& r) {
                       r.obs.surface, r.obs.contacts, r.rebuilds, r.stepsPerSecond);
   out_.flush();
   if (!out_)
-    throw std::runtime_error("write failed: " + path_);
+    throwWriteFailure(path_);
 }
 
 } // namespace chute
