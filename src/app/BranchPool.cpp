@@ -1,9 +1,9 @@
 // The branch jobs in a local pool of processes: which goes first, their command lines, failures.
-#include "app/StopRequest.hpp"
 #include "app/BranchPool.hpp"
+#include "app/StopRequest.hpp"
 
-#include <csignal>
 #include <algorithm>
+#include <csignal>
 #include <deque>
 #include <iostream>
 #include <stdexcept>

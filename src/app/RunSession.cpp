@@ -81,8 +81,8 @@ RunSession::RunSession(Settings settings, RunConfig cfg, RunOptions opt, Mode mo
   thermo_ = std::make_unique<ThermoWriter>((out / kThermoFile).string(), start_ != Start::Fresh);
   dump_ = std::make_unique<DumpWriter>((out / kDumpFile).string());
   if (mode_.inRunAnalysis)
-    inRun_ = std::make_unique<InRunAnalysis>(dir_, cfg_.analyzeEvery, cfg_.analyzeFrom,
-                                             cfg_.sim.dt, analysisParamsFor(cfg_));
+    inRun_ = std::make_unique<InRunAnalysis>(dir_, cfg_.analyzeEvery, cfg_.analyzeFrom, cfg_.sim.dt,
+                                             analysisParamsFor(cfg_));
 }
 
 void RunSession::begin(const Simulation& sim) {
@@ -154,8 +154,8 @@ void RunSession::angleDone(const AngleResult& r) {
     row.zc = res.contacts.zc;
     row.nc = res.contacts.nc;
     row.sc = res.contacts.sc;
-    nlohmann::json source = {{"mode", "sweep"}, {"theta_deg", r.thetaDeg},
-                             {"state", toString(r.state)}};
+    nlohmann::json source = {
+        {"mode", "sweep"}, {"theta_deg", r.thetaDeg}, {"state", toString(r.state)}};
     if (rowKind_ != "sweep")
       source["kind"] = rowKind_;
     writeAnalysisReport(folder.string(), res, source);

@@ -23,8 +23,12 @@ namespace chute {
 
 namespace {
 nlohmann::json rowJson(const SweepRow& r) {
-  return {{"theta", r.r.thetaDeg}, {"state", toString(r.r.state)}, {"kind", r.kind},
-          {"t_wait", r.r.tSteady},  {"ke", r.r.ke},                 {"phi", r.r.phi},
+  return {{"theta", r.r.thetaDeg},
+          {"state", toString(r.r.state)},
+          {"kind", r.kind},
+          {"t_wait", r.r.tSteady},
+          {"ke", r.r.ke},
+          {"phi", r.r.phi},
           {"kn", r.kn}};
 }
 } // namespace

@@ -37,7 +37,9 @@ int stopSignal() {
 }
 
 std::string signalName(int signal) {
-  return signal == SIGTERM ? "SIGTERM" : signal == SIGINT ? "SIGINT" : fmt::format("signal {}", signal);
+  return signal == SIGTERM  ? "SIGTERM"
+         : signal == SIGINT ? "SIGINT"
+                            : fmt::format("signal {}", signal);
 }
 
 } // namespace chute

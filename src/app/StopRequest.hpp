@@ -15,7 +15,9 @@ inline constexpr int kExitStopped = 75;
 void installStopHandlers();
 // The signal that asked for a stop, or 0.
 int stopSignal();
-inline bool stopRequested() { return stopSignal() != 0; }
+inline bool stopRequested() {
+  return stopSignal() != 0;
+}
 
 // Thrown once the checkpoint is written; main() turns it into one line and kExitStopped.
 class StopRequested : public std::runtime_error {

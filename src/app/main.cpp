@@ -3,8 +3,8 @@
 #include <cstdlib>
 #include <ctime>
 #include <exception>
-#include <stdexcept>
 #include <iostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -65,8 +65,9 @@ int main(int argc, char** argv) {
                   "reach every flowing angle after the first independently from the first one's "
                   "steady state, one process an angle (chute branch); then the stop search and "
                   "the static piles from the last angle's end state");
-  sweep->add_option("--jobs", jobsText, "with --branches: branch processes at a time (default 1; "
-                                        "each gets OMP_NUM_THREADS = max(1, threads / J))");
+  sweep->add_option("--jobs", jobsText,
+                    "with --branches: branch processes at a time (default 1; "
+                    "each gets OMP_NUM_THREADS = max(1, threads / J))");
   sweep->add_flag("--prepare", prepareOnly,
                   "with --branches: only the first angle and RUN/branch_source.chk (for a "
                   "cluster job array of chute branch, then chute sweep --collect)");
@@ -79,13 +80,15 @@ int main(int argc, char** argv) {
   std::string branchDir, branchAngle;
   bool branchStiff = false;
   auto* branch = app.add_subcommand(
-      "branch", "one flowing branch of a branch sweep: from RUN_DIR/branch_source.chk, tilt to "
-                "the angle, wait until steady, average, analyse into RUN_DIR/angle_<theta>_<state>/ "
-                "(refuses an existing angle folder; continue an interrupted one with chute resume "
-                "RUN_DIR/angle_<theta>_running)");
+      "branch",
+      "one flowing branch of a branch sweep: from RUN_DIR/branch_source.chk, tilt to "
+      "the angle, wait until steady, average, analyse into RUN_DIR/angle_<theta>_<state>/ "
+      "(refuses an existing angle folder; continue an interrupted one with chute resume "
+      "RUN_DIR/angle_<theta>_running)");
   branch->add_option("run_dir", branchDir, "run folder of chute sweep --branches")->required();
-  branch->add_option("--angle", branchAngle, "the branch's tilt, one of sweep_angles after the "
-                                             "first (degrees)");
+  branch->add_option("--angle", branchAngle,
+                     "the branch's tilt, one of sweep_angles after the "
+                     "first (degrees)");
   branch->add_flag("--stiff", branchStiff,
                    "the stiff point instead: from the end of the lowest branch that flowed "
                    "steadily (RUN_DIR/stiff_source.chk) with stiff_kn, into "
@@ -163,19 +166,19 @@ int main(int argc, char** argv) {
         char* end = nullptr;
         const long j = std::strtol(jobsText.c_str(), &end, 10);
         if (end == jobsText.c_str() || *end != '\0' || j < 1 || j > 4096)
-          throw std::invalid_argument(
-              fmt::format("--jobs '{}': expected a whole number of processes, at least 1", jobsText));
+          throw std::invalid_argument(fmt::format(
+              "--jobs '{}': expected a whole number of processes, at least 1", jobsText));
         branchOpt.jobs = static_cast<int>(j);
       }
       branchOpt.prepareOnly = prepareOnly;
     }
     chute::Settings settings;
     if (*sweep && quick)
-      for (const char* kv : {"n=2000", "lx=10", "ly=10", "sweep_angles=24,22",
-                             "sweep_below_step=12", "sweep_min_angle=10", "steady_block=1",
-                             "steady_blocks=4", "steady_ke_drift=0.15", "steady_max_wait=15",
-                             "average_time=2", "max_relax=30", "rest_ke=1e-6", "static_configs=2",
-                             "static_spacing=0.5", "checkpoint_every=2", "dump_every=0"})
+      for (const char* kv :
+           {"n=2000", "lx=10", "ly=10", "sweep_angles=24,22", "sweep_below_step=12",
+            "sweep_min_angle=10", "steady_block=1", "steady_blocks=4", "steady_ke_drift=0.15",
+            "steady_max_wait=15", "average_time=2", "max_relax=30", "rest_ke=1e-6",
+            "static_configs=2", "static_spacing=0.5", "checkpoint_every=2", "dump_every=0"})
         settings.setAssignment(kv);
     const std::string& file = *sweep ? sweepConfig : config;
     if (!file.empty())

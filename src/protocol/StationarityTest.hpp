@@ -10,13 +10,13 @@
 namespace chute {
 
 struct StationarityParams {
-  std::size_t blocks = 10;    // consecutive block means the trend is fitted over (the last ones)
-  std::size_t maxBlocks = 0;  // the widest fit: blocks, twice as many, ... up to this (<= blocks:
-                              // no widening)
-  double horizonBlocks = 20;  // blocks the drift is projected over (the protocol: its average)
-  double keDrift = 0.05;      // allowed drift of KE over the horizon, relative to the mean KE
-  double phiDrift = 0.003;    // allowed drift of phi over the horizon, absolute
-  double sigmas = 2.0;        // the trend counts at |slope| + sigmas x its standard error
+  std::size_t blocks = 10;   // consecutive block means the trend is fitted over (the last ones)
+  std::size_t maxBlocks = 0; // the widest fit: blocks, twice as many, ... up to this (<= blocks:
+                             // no widening)
+  double horizonBlocks = 20; // blocks the drift is projected over (the protocol: its average)
+  double keDrift = 0.05;     // allowed drift of KE over the horizon, relative to the mean KE
+  double phiDrift = 0.003;   // allowed drift of phi over the horizon, absolute
+  double sigmas = 2.0;       // the trend counts at |slope| + sigmas x its standard error
 };
 
 struct StationarityVerdict {

@@ -124,9 +124,8 @@ TiltProtocol::Repose TiltProtocol::reposeSummary() const {
   const AngleResult* stopped = rows.second;
   // An unsteady angle brackets theta_r as well as a steady one: its flow had not stopped.
   const auto movingText = [&] {
-    return fmt::format("{} at {:g} deg", moving->state == AngleState::Unsteady
-                                             ? "moving (never steady)"
-                                             : "flowing",
+    return fmt::format("{} at {:g} deg",
+                       moving->state == AngleState::Unsteady ? "moving (never steady)" : "flowing",
                        moving->thetaDeg);
   };
   // Branches reach each angle independently; one that stopped above one that did not (only they
@@ -135,9 +134,9 @@ TiltProtocol::Repose TiltProtocol::reposeSummary() const {
     return {false, fmt::format("no single angle of repose: stopped at {:g} deg, yet {}",
                                stopped->thetaDeg, movingText())};
   if (moving && stopped)
-    return {true, fmt::format("angle of repose between {:g} and {:g} deg: {}, stopped at {:g} deg",
-                              stopped->thetaDeg, moving->thetaDeg, movingText(),
-                              stopped->thetaDeg)};
+    return {true,
+            fmt::format("angle of repose between {:g} and {:g} deg: {}, stopped at {:g} deg",
+                        stopped->thetaDeg, moving->thetaDeg, movingText(), stopped->thetaDeg)};
   if (moving)
     return {false, fmt::format("no angle of repose: the flow never stopped down to "
                                "sweep_min_angle ({:g} deg), last {}; no static pile was made",

@@ -17,18 +17,18 @@ namespace chute {
 
 struct TiltProtocolParams {
   std::vector<double> flowAngles = {26, 25, 24, 23, 22, 21, 20}; // degrees, descending
-  double belowStep = 1.0;     // degrees: below the last flowing angle, step down by this
-  double minAngle = 10.0;     // degrees: give up looking for arrest below this
-  double block = 10.0;        // tau: one block of the stationarity series
-  double maxWait = 2000.0;    // tau: an angle that is not steady by then is reported unsteady
-  double average = 200.0;     // tau: averaging window in steady flow
-  double sampleEvery = 0.2;   // tau: configurations in the window (paper: 1000 in 200 tau)
-  double stopKE = 1e-3;       // m g d per sphere: below this the flow has stopped
-  double restKE = 1e-8;       // m g d per sphere: a static pile (paper footnote 5)
-  double stopDamping = 2.0;   // sqrt(g/d): global damping added once the flow stopped
-  double maxRelax = 1000.0;   // tau: relaxation limit of a stopped pile
-  int staticConfigs = 5;      // configurations measured in a static pile
-  double staticSpacing = 1.0; // tau between them
+  double belowStep = 1.0;          // degrees: below the last flowing angle, step down by this
+  double minAngle = 10.0;          // degrees: give up looking for arrest below this
+  double block = 10.0;             // tau: one block of the stationarity series
+  double maxWait = 2000.0;         // tau: an angle that is not steady by then is reported unsteady
+  double average = 200.0;          // tau: averaging window in steady flow
+  double sampleEvery = 0.2;        // tau: configurations in the window (paper: 1000 in 200 tau)
+  double stopKE = 1e-3;            // m g d per sphere: below this the flow has stopped
+  double restKE = 1e-8;            // m g d per sphere: a static pile (paper footnote 5)
+  double stopDamping = 2.0;        // sqrt(g/d): global damping added once the flow stopped
+  double maxRelax = 1000.0;        // tau: relaxation limit of a stopped pile
+  int staticConfigs = 5;           // configurations measured in a static pile
+  double staticSpacing = 1.0;      // tau between them
   StationarityParams stationarity; // its horizonBlocks is set by stationarityTest()
 
   // The test as the protocol runs it: the drift that matters is the one the average would see,
