@@ -9,7 +9,7 @@ pkgs=(
   libeigen3-dev libfftw3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   python3 python3-matplotlib python3-numpy python3-pytest clang-format
-  lammps valgrind
+  lammps valgrind libclang-rt-14-dev
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -17,11 +17,16 @@ configure() { # folder, sanitizer flags
 }
 
 if [ "$which" != tsan ]; then
-  # Every report is an error: the process stops at the first (no recovery, no suppressions).
+  # Every report is an error: the process stops at the first (no recovery). The one suppression
+  # is libomp's own leak (tools/lsan.supp). Left out, for CI's time: the quick sweep and the
+  # branch-sweep kill tests, whose code paths the Resume, TiltProtocol, GracefulStop and other
+  # BranchSweep tests run too.
   configure build-asan "-fsanitize=address,undefined -fno-sanitize-recover=all"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
+  LSAN_OPTIONS=suppressions="$PWD/tools/lsan.supp":print_suppressions=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir build-asan --output-on-failure -LE 'long|python'
+    ctest --test-dir build-asan --output-on-failure -LE 'long|python' \
+      -E 'QuickSweep|BranchSweep\.(AKilled|ASweepKilled|TheStiffPoint|AStiffPoint)|Resume\.AKillDuring'
 fi
 
 if [ "$which" != asan ]; then
@@ -33,6 +38,6 @@ if [ "$which" != asan ]; then
   OMP_TOOL_LIBRARIES="$archer" OMP_NUM_THREADS=2 ARCHER_OPTIONS=verbose=0 \
   TSAN_OPTIONS=halt_on_error=1:ignore_noninstrumented_modules=1 \
     ctest --test-dir build-tsan --output-on-failure \
-      -R 'Determinism|ContactKernel|EveryKernel|NeighbourList|ThreadShare|Conservation|Checkpoint'
+      -R '^(Determinism|Kernels/EveryKernel|ContactKernel|ReferenceKernel|NeighbourList|ThreadShare|Conservation|Checkpoint)\.'
 fi
 echo "run-sanitizers: $which clean"
