@@ -2,12 +2,10 @@
 #pragma once
 
 #include <cmath>
-#include <exception>
 #include <filesystem>
 
 #include "app/InitialState.hpp"
 #include "config/RunConfig.hpp"
-#include "io/Checkpoint.hpp"
 #include "model/Units.hpp"
 #include "sim/Simulation.hpp"
 
@@ -50,29 +48,10 @@ inline Simulation settledPile(std::int64_t n, double lx, double ly, double time,
 }
 
 // The dense flowing pile most tests start from: 300 spheres on 5 x 5 d at 24 degrees after
-// 7 tau. Settling it takes 70 000 steps, and ctest runs every test in a process of its own, so
-// the first process of a build saves the pile's exact state in CHUTE_TEST_FIXTURE_DIR and the
-// others continue from it (bit for bit the same state). The build deletes the folder whenever it
-// relinks the tests, so a changed engine settles the pile anew.
+// 7 tau, settled once per test process. (Loading it from a checkpoint saved by the first process
+// would not do: a restored Simulation has no per-pair forces of its last step until it steps.)
 inline const Simulation& densePile() {
-  static const Simulation pile = [] {
-    namespace fs = std::filesystem;
-    const fs::path file = fs::path(CHUTE_TEST_FIXTURE_DIR) / "dense-pile.chk";
-    const RunConfig cfg = pileConfig(300, 5.0, 5.0, 24.0, 7);
-    if (isCheckpointFile(file.string())) {
-      try {
-        return Simulation(cfg.sim, readCheckpoint(file.string()).state);
-      } catch (const std::exception&) {
-        // A damaged fixture is settled again below and replaced.
-      }
-    }
-    Simulation sim = settledPile(300, 5.0, 5.0, 7.0, 24.0);
-    fs::create_directories(file.parent_path());
-    Checkpoint c;
-    c.state = sim.exportState();
-    writeCheckpoint(file.string(), c); // written aside and renamed: a reader sees all or nothing
-    return sim;
-  }();
+  static const Simulation pile = settledPile(300, 5.0, 5.0, 7.0, 24.0);
   return pile;
 }
 
