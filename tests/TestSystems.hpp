@@ -2,10 +2,12 @@
 #pragma once
 
 #include <cmath>
+#include <exception>
 #include <filesystem>
 
 #include "app/InitialState.hpp"
 #include "config/RunConfig.hpp"
+#include "io/Checkpoint.hpp"
 #include "model/Units.hpp"
 #include "sim/Simulation.hpp"
 
@@ -48,10 +50,44 @@ inline Simulation settledPile(std::int64_t n, double lx, double ly, double time,
 }
 
 // The dense flowing pile most tests start from: 300 spheres on 5 x 5 d at 24 degrees after
-// 7 tau, settled once per test process. (Loading it from a checkpoint saved by the first process
-// would not do: a restored Simulation has no per-pair forces of its last step until it steps.)
+// 7 tau (70 000 steps). ctest runs every test in a process of its own, so the first process of a
+// build saves the pile's exact state one step short in CHUTE_TEST_FIXTURE_DIR, and every process
+// continues from it by that last step: a restored run continues bit for bit, and the step gives
+// it the per-pair forces that a restored state lacks until it steps. The build deletes the folder
+// whenever it relinks the tests, so a changed engine settles the pile anew.
+// TestSystems.TheSavedDensePileIsTheSettledPileBitForBit holds it to settledPile.
+inline constexpr double kDensePileTime = 7.0;
+inline constexpr double kDensePileTheta = 24.0;
+
+inline Simulation loadOrSettleDensePile() {
+  namespace fs = std::filesystem;
+  RunConfig cfg = pileConfig(300, 5.0, 5.0, kDensePileTheta, 7);
+  const fs::path file = fs::path(CHUTE_TEST_FIXTURE_DIR) / "dense-pile-one-step-short.chk";
+  const auto steps = static_cast<std::int64_t>(kDensePileTime / cfg.sim.dt);
+  if (isCheckpointFile(file.string())) {
+    try {
+      Simulation sim(cfg.sim, readCheckpoint(file.string()).state);
+      if (sim.stepCount() == steps - 1) {
+        sim.step();
+        return sim;
+      }
+    } catch (const std::exception&) {
+      // A damaged fixture is settled again below and replaced.
+    }
+  }
+  ParticleStore p = makeInitialState(cfg).particles;
+  Simulation sim(cfg.sim, std::move(p));
+  sim.run(steps - 1);
+  fs::create_directories(file.parent_path());
+  Checkpoint c;
+  c.state = sim.exportState();
+  writeCheckpoint(file.string(), c); // written aside and renamed: a reader sees all or nothing
+  sim.step();
+  return sim;
+}
+
 inline const Simulation& densePile() {
-  static const Simulation pile = settledPile(300, 5.0, 5.0, 7.0, 24.0);
+  static const Simulation pile = loadOrSettleDensePile();
   return pile;
 }
 
