@@ -96,41 +96,61 @@ TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderBedDampingAndStationarityFitI
   EXPECT_EQ(RunConfig::from(fresh).sim.contact.bedInvMass, 1.0 / kMass);
 }
 
-// Checkpoints written before the analysis state existed (format version 1: the same payload
-// without its last record) still load, with no analysis state. The version-1 file is made here
-// from a current one by hand: drop the empty last record, set the version byte, recompute
-// the FNV-1a checksum.
+// Files of older formats still load: version 3 and 2 (no pair forces of the last step; their
+// protocol state's text is read by the protocol either way) and version 1 (also no analysis
+// state). They are made here from a current file without pair forces by hand: drop the
+// pair-force flag (and for version 1 the empty last record), set the version byte, recompute the
+// FNV-1a checksum.
 TEST(Checkpoint, AVersionOneFileStillLoads) {
   Checkpoint c;
   c.configToml = "n = 300\n";
   c.protocolState = "stage 1";
   c.state = test::densePile().exportState();
+  ASSERT_EQ(c.state.pairFx.size(), c.state.list.i.size()) << "a stepped state has pair forces";
+  for (auto* f : {&c.state.pairFx, &c.state.pairFy, &c.state.pairFz, &c.state.pairTx,
+                  &c.state.pairTy, &c.state.pairTz})
+    f->clear();
   const fs::path current = scratch("current.chk");
   writeCheckpoint(current.string(), c);
   std::ifstream in(current, std::ios::binary);
   std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  ASSERT_EQ(file.substr(0, 8), "CHUTECK3");
-  // Version 2 differs only in the protocol state's text, which the protocol reads either way.
-  std::string v2 = file;
-  v2[7] = '2';
-  std::ofstream(scratch("v2.chk"), std::ios::binary) << v2;
-  EXPECT_EQ(readCheckpoint(scratch("v2.chk").string()).protocolState, "stage 1");
+  ASSERT_EQ(file.substr(0, 8), "CHUTECK4");
   std::uint64_t n = 0;
   std::memcpy(&n, file.data() + 8, 8);
   ASSERT_EQ(file.size(), 24 + n);
   std::string payload = file.substr(16, n);
-  ASSERT_EQ(payload.substr(n - 8), std::string(8, '\0')) << "the last record: an empty text";
-  payload.resize(n - 8);
-  std::uint64_t hash = 1469598103934665603ULL;
-  for (unsigned char ch : payload)
-    hash = (hash ^ ch) * 1099511628211ULL;
-  const std::uint64_t m = payload.size();
-  std::string v1 = "CHUTECK1";
-  v1.append(reinterpret_cast<const char*>(&m), 8);
-  v1 += payload;
-  v1.append(reinterpret_cast<const char*>(&hash), 8);
-  const fs::path old = scratch("v1.chk");
-  std::ofstream(old, std::ios::binary) << v1;
+  ASSERT_EQ(payload.substr(n - 9), std::string(9, '\0'))
+      << "the last records: no pair forces, an empty text";
+  const auto older = [&](char version, const std::string& p) {
+    std::uint64_t hash = 1469598103934665603ULL;
+    for (unsigned char ch : p)
+      hash = (hash ^ ch) * 1099511628211ULL;
+    const std::uint64_t m = p.size();
+    std::string f = std::string("CHUTECK") + version;
+    f.append(reinterpret_cast<const char*>(&m), 8);
+    f += p;
+    f.append(reinterpret_cast<const char*>(&hash), 8);
+    const fs::path path = scratch(std::string("v") + version + ".chk");
+    std::ofstream(path, std::ios::binary) << f;
+    return path;
+  };
+  payload.erase(n - 9, 1); // the pair-force flag
+  for (const char v : {'2', '3'})
+    EXPECT_EQ(readCheckpoint(older(v, payload).string()).protocolState, "stage 1") << v;
+  payload.resize(payload.size() - 8);
+  const fs::path old = older('1', payload);
+
+  // A newer chute's file is refused by its version.
+  std::string newer = file;
+  newer[7] = '5';
+  std::ofstream(scratch("v5.chk"), std::ios::binary) << newer;
+  try {
+    readCheckpoint(scratch("v5.chk").string());
+    ADD_FAILURE() << "a version-5 file was read";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("this chute reads versions 1 to 4"), std::string::npos)
+        << e.what();
+  }
 
   const Checkpoint back = readCheckpoint(old.string());
   EXPECT_EQ(back.protocolState, "stage 1");
@@ -140,6 +160,32 @@ TEST(Checkpoint, AVersionOneFileStillLoads) {
   a.run(200);
   b.run(200);
   expectIdentical(a, b);
+}
+
+// A restored state carries each pair's force of its last step: the contacts an analysis sees
+// before the state steps (the static pile measured at once after a resume) are the exporting
+// run's, bit for bit.
+TEST(Checkpoint, ARestoredStateHasThePairForcesOfItsLastStep) {
+  const Simulation& pile = test::densePile();
+  Checkpoint c;
+  c.state = pile.exportState();
+  const fs::path file = scratch("forces.chk");
+  writeCheckpoint(file.string(), c);
+  const Simulation restored(pile.params(), readCheckpoint(file.string()).state);
+  const PairForceArrays& a = pile.pairForces();
+  const PairForceArrays& b = restored.pairForces();
+  EXPECT_EQ(b.touchingPairs, a.touchingPairs);
+  ASSERT_GT(a.touchingPairs, 300u);
+  std::size_t compared = 0;
+  for (std::size_t k = 0; k < pile.pairs().size(); ++k) {
+    if (pile.history().touching[k] == 0.0)
+      continue;
+    ++compared;
+    for (auto m : {&PairForceArrays::fx, &PairForceArrays::fy, &PairForceArrays::fz,
+                   &PairForceArrays::tx, &PairForceArrays::ty, &PairForceArrays::tz})
+      ASSERT_EQ((a.*m)[a.position[k]], (b.*m)[b.position[k]]) << "pair " << k;
+  }
+  EXPECT_EQ(compared, a.touchingPairs);
 }
 
 TEST(Checkpoint, DamagedFilesAreRefusedNamingTheFile) {

@@ -1,8 +1,10 @@
-// Binary checkpoint format, version 3 (little-endian, as written by x86-64):
-//   "CHUTECK3" | u64 payload bytes | payload | u64 FNV-1a hash of the payload
+// Binary checkpoint format, version 4 (little-endian, as written by x86-64):
+//   "CHUTECK4" | u64 payload bytes | payload | u64 FNV-1a hash of the payload
 // Version 2 added the analysis state at the end of the payload; version 3 the drifts across the
-// averages in the protocol state's rows (so that an older chute refuses the file by its version,
-// not as corrupt). Version 1 and 2 files still load.
+// averages in the protocol state's rows; version 4 holds the protocol state in binary records
+// (protocol/TiltProtocolState.hpp) instead of hex text, and each pair's force of the last step
+// (so that a state analysed before it steps sees its contacts). Each bump makes an older chute
+// refuse the file by its version, not as corrupt. Files of versions 1 to 3 still load.
 #include "io/Checkpoint.hpp"
 
 #include <algorithm>
@@ -22,7 +24,7 @@
 namespace chute {
 
 namespace {
-constexpr char kMagic[8] = {'C', 'H', 'U', 'T', 'E', 'C', 'K', '3'};
+constexpr char kMagic[8] = {'C', 'H', 'U', 'T', 'E', 'C', 'K', '4'};
 
 std::uint64_t fnv1a(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -92,6 +94,9 @@ void checkState(const SimulationState& s, const std::string& path) {
     const ContactHistory& h = s.history;
     if (!std::isfinite(h.sx[k]) || !std::isfinite(h.sy[k]) || !std::isfinite(h.sz[k]))
       bad(fmt::format("pair {} has a non-finite tangential displacement", k));
+    for (const auto* f : {&s.pairFx, &s.pairFy, &s.pairFz, &s.pairTx, &s.pairTy, &s.pairTz})
+      if (!f->empty() && !std::isfinite((*f)[k]))
+        bad(fmt::format("pair {} has a non-finite force of its last step", k));
     if ((h.touching[k] != 0.0 && h.touching[k] != 1.0) ||
         (h.plastic[k] != 0.0 && h.plastic[k] != 1.0))
       bad(fmt::format("pair {} has flags touching = {}, plastic = {}, expected 0 or 1", k,
@@ -134,6 +139,11 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
   for (const auto* h :
        {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching, &s.history.plastic})
     w.column(*h);
+  const bool pairForces = s.pairFx.size() == s.list.i.size() && !s.list.i.empty();
+  w.pod<std::uint8_t>(pairForces ? 1 : 0);
+  if (pairForces)
+    for (const auto* f : {&s.pairFx, &s.pairFy, &s.pairFz, &s.pairTx, &s.pairTy, &s.pairTz})
+      w.column(*f);
   w.text(c.analysisState);
   const std::string& payload = w.bytes();
   writeFileAtomically(path, [&](std::ostream& out) {
@@ -153,9 +163,9 @@ Checkpoint readCheckpoint(const std::string& path) {
   if (file.size() < sizeof kMagic + 16 || std::memcmp(file.data(), kMagic, 7) != 0)
     throw std::runtime_error(fmt::format("{}: not a chute checkpoint", path));
   const char version = file[7];
-  if (version < '1' || version > '3')
+  if (version < '1' || version > '4')
     throw std::runtime_error(
-        fmt::format("{}: checkpoint format version byte 0x{:02x}, this chute reads versions 1 to 3",
+        fmt::format("{}: checkpoint format version byte 0x{:02x}, this chute reads versions 1 to 4",
                     path, static_cast<unsigned char>(version)));
   std::uint64_t n = 0, hash = 0;
   std::memcpy(&n, file.data() + 8, sizeof n);
@@ -211,6 +221,15 @@ Checkpoint readCheckpoint(const std::string& path) {
   for (auto* h :
        {&s.history.sx, &s.history.sy, &s.history.sz, &s.history.touching, &s.history.plastic})
     r.column(*h, pairs);
+  if (version >= '4') {
+    const auto pairForces = r.pod<std::uint8_t>();
+    if (pairForces > 1)
+      throw std::runtime_error(fmt::format(
+          "{}: corrupt checkpoint: pair-force flag {}, expected 0 or 1", path, pairForces));
+    if (pairForces)
+      for (auto* f : {&s.pairFx, &s.pairFy, &s.pairFz, &s.pairTx, &s.pairTy, &s.pairTz})
+        r.column(*f, pairs);
+  }
   if (version >= '2')
     c.analysisState = r.text();
   if (!r.done())

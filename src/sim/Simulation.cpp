@@ -37,7 +37,24 @@ Simulation::Simulation(SimulationParams params, SimulationState state)
   const std::vector<std::uint32_t> from = list_.arrangeInBlocks(store_.size());
   history_.reorder(from);
   // The cell list is rebuilt from scratch at the next rebuild and needs no restoring; the forces
-  // of the last step came with the particles.
+  // of the last step came with the particles, each pair's with the state (stored here in list
+  // order: position[k] = k).
+  const std::size_t pairs = from.size();
+  if (state.pairFx.size() == pairs) {
+    pairForces_.resize(pairs);
+    const AlignedVector<double>* saved[] = {&state.pairFx, &state.pairFy, &state.pairFz,
+                                            &state.pairTx, &state.pairTy, &state.pairTz};
+    AlignedVector<double>* into[] = {&pairForces_.fx, &pairForces_.fy, &pairForces_.fz,
+                                     &pairForces_.tx, &pairForces_.ty, &pairForces_.tz};
+    for (int c = 0; c < 6; ++c)
+      for (std::size_t k = 0; k < pairs; ++k)
+        (*into[c])[k] = (*saved[c])[from[k]];
+    pairForces_.touchingPairs = 0;
+    for (std::size_t k = 0; k < pairs; ++k) {
+      pairForces_.position[k] = static_cast<std::uint32_t>(k);
+      pairForces_.touchingPairs += history_.touching[k] != 0.0;
+    }
+  }
 }
 
 SimulationState Simulation::exportState() const {
@@ -46,6 +63,19 @@ SimulationState Simulation::exportState() const {
   s.list.i = list_.i;
   s.list.j = list_.j;
   s.history = history_;
+  const std::size_t pairs = list_.i.size();
+  if (pairForces_.position.size() == pairs) { // none before the first step
+    AlignedVector<double>* into[] = {&s.pairFx, &s.pairFy, &s.pairFz,
+                                     &s.pairTx, &s.pairTy, &s.pairTz};
+    const AlignedVector<double>* from[] = {&pairForces_.fx, &pairForces_.fy, &pairForces_.fz,
+                                           &pairForces_.tx, &pairForces_.ty, &pairForces_.tz};
+    for (int c = 0; c < 6; ++c) {
+      into[c]->assign(pairs, 0.0);
+      for (std::size_t k = 0; k < pairs; ++k)
+        if (history_.touching[k] != 0.0)
+          (*into[c])[k] = (*from[c])[pairForces_.position[k]];
+    }
+  }
   s.x0 = x0_;
   s.y0 = y0_;
   s.z0 = z0_;

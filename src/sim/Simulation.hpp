@@ -14,9 +14,13 @@ namespace chute {
 
 // Everything a step depends on, in slot order: restoring it continues a run bit for bit.
 struct SimulationState {
-  ParticleStore particles;          // including the forces of the last step
-  VerletList list;                  // pairs i, j (the per-particle indices are rebuilt)
-  ContactHistory history;           // parallel to list
+  ParticleStore particles; // including the forces of the last step
+  VerletList list;         // pairs i, j (the per-particle indices are rebuilt)
+  ContactHistory history;  // parallel to list
+  // The force and torque on slot i of each pair of the list at the last step (0 where it did not
+  // touch), parallel to list: what the analysis of a restored state reads before it steps.
+  // Empty in a state from an older checkpoint.
+  AlignedVector<double> pairFx, pairFy, pairFz, pairTx, pairTy, pairTz;
   AlignedVector<double> x0, y0, z0; // positions at the last rebuild
   std::int64_t step = 0;
   std::int64_t rebuilds = 0;
