@@ -18,15 +18,15 @@ configure() { # folder, sanitizer flags
 
 if [ "$which" != tsan ]; then
   # Every report is an error: the process stops at the first (no recovery). The one suppression
-  # is libomp's own leak (tools/lsan.supp). Left out, for CI's time: the quick sweep and the
-  # branch-sweep kill tests, whose code paths the Resume, TiltProtocol, GracefulStop and other
-  # BranchSweep tests run too.
+  # is libomp's own leak (tools/lsan.supp). Left out, for CI's time: the quick sweep, the kill
+  # matrix and the branch-sweep kill tests, whose code paths the Resume, TiltProtocol,
+  # GracefulStop and other BranchSweep tests run too.
   configure build-asan "-fsanitize=address,undefined -fno-sanitize-recover=all"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
   LSAN_OPTIONS=suppressions="$PWD/tools/lsan.supp":print_suppressions=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -LE 'long|python' \
-      -E 'QuickSweep|BranchSweep\.(AKilled|ASweepKilled|TheStiffPoint|AStiffPoint)|Resume\.AKillDuring'
+      -E 'QuickSweep|KillMatrix|BranchSweep\.(AKilled|ASweepKilled|TheStiffPoint|AStiffPoint)|Resume\.AKillDuring'
 fi
 
 if [ "$which" != asan ]; then

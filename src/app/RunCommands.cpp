@@ -88,6 +88,11 @@ int resumeCommand(const std::string& runDir, const RunOptions& optIn) {
   if (!fs::exists(dir / kCheckpointFile))
     if (int rc = 0; resumeBranchSweepWithoutCheckpoint(runDir, opt, rc))
       return rc;
+  if (!fs::exists(dir / kCheckpointFile) && stoppedBeforeFirstCheckpoint(runDir))
+    throw std::runtime_error(fmt::format(
+        "{}: stopped before its first checkpoint, so there is nothing to resume; run the same "
+        "command again with --out {} (the folder holds no results and is reused)",
+        runDir, runDir));
   Checkpoint c = readCheckpoint((dir / kCheckpointFile).string());
   auto [tag, protocolState] = splitCheckpointTag(c.protocolState);
   if (!tag.empty())

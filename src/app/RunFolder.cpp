@@ -14,20 +14,45 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include "app/RunFiles.hpp"
 #include "io/AtomicFile.hpp"
 
 namespace fs = std::filesystem;
 
 namespace chute {
 
+bool stoppedBeforeFirstCheckpoint(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec) || fs::is_empty(dir, ec))
+    return false;
+  bool started = false;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const bool temporary = name.size() > 4 && name.substr(name.size() - 4) == ".tmp";
+    if (!e.is_regular_file(ec) ||
+        !(temporary || name == ".chute.lock" || name == "config.toml" || name == "in.lammps" ||
+          name == kThermoFile || name == kDumpFile || name == kContactsFile ||
+          name == "branches.json"))
+      return false;
+    started = started || name == "config.toml" || name == "config.toml.tmp";
+  }
+  return started && !ec;
+}
+
 void prepareRunFolder(const std::string& dir) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec))
       throw std::runtime_error(fmt::format("--out {}: exists and is not a folder", dir));
-    if (!fs::is_empty(dir, ec))
+    if (stoppedBeforeFirstCheckpoint(dir)) {
+      const FolderLock notInUse(dir); // throws while the run that began it still runs
+      for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().filename() != ".chute.lock")
+          fs::remove(e.path());
+    } else if (!fs::is_empty(dir, ec)) {
       throw std::runtime_error(
           fmt::format("--out {}: folder is not empty; refusing to overwrite an earlier run", dir));
+    }
   }
   fs::create_directories(dir, ec);
   if (ec)

@@ -16,8 +16,15 @@ struct RunOptions {
   bool plots = true;  // draw PNGs with the tools/ scripts when python3 + matplotlib exist
 };
 
-// Creates dir (and parents); throws when it exists and is not empty, so nothing is overwritten.
+// Creates dir (and parents); throws when it exists and is not empty, so nothing is overwritten,
+// unless it is a run stopped before its first checkpoint (below): that one is cleared and reused.
 void prepareRunFolder(const std::string& dir);
+
+// A folder that a run or sweep was stopped in before its first checkpoint: nothing in it but the
+// start-up files and the first outputs (config.toml, in.lammps, a branch sweep's branches.json,
+// thermo.csv, the dumps, the lock, half-written temporaries), all of which the same command writes
+// again the same, bit for bit. There is nothing to resume; the command is run again into it.
+bool stoppedBeforeFirstCheckpoint(const std::string& dir);
 
 // An advisory lock on a run folder (flock on dir/.chute.lock), held while this object lives and
 // released by the system when the process dies: two processes never write one folder (say a

@@ -15,6 +15,7 @@
 #include "analysis/AnalysisReport.hpp"
 #include "app/RunFiles.hpp"
 #include "app/StiffSource.hpp"
+#include "io/FaultInjection.hpp"
 #include "sim/Observables.hpp"
 #include "sim/Snapshot.hpp"
 
@@ -95,9 +96,11 @@ void RunSession::advance(Simulation& sim, std::int64_t steps, const std::string&
   using Clock = std::chrono::steady_clock;
   auto last = Clock::now();
   std::int64_t lastStep = sim.stepCount();
+  fault::stageBegins(lastStep, stage);
   for (std::int64_t k = 0; k < steps; ++k) {
     const auto t0 = Clock::now();
     sim.step();
+    fault::afterStep(sim.stepCount());
     wall_ += std::chrono::duration<double>(Clock::now() - t0).count();
     ++stepsDone_;
     const std::int64_t s = sim.stepCount();

@@ -1,5 +1,6 @@
 // Temporary-file, fsync, rename.
 #include "io/AtomicFile.hpp"
+#include "io/FaultInjection.hpp"
 #include "io/WriteFailure.hpp"
 
 #include <cerrno>
@@ -55,6 +56,7 @@ void writeFileAtomically(const std::string& path, const std::function<void(std::
     std::remove(tmp.c_str()); // a full disk may only tell at the sync
     throw;
   }
+  fault::beforeRename(path);
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
   // And the rename itself lives in the folder's entry, synced apart from the file.
