@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -115,6 +116,55 @@ TEST(GracefulStop, ASweepStoppedBySigintResumesToTheSameTable) {
   EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
 }
 
+namespace {
+// The time of the last row of a thermo table (its second column), or -1.
+double lastThermoTime(const fs::path& csv) {
+  std::istringstream in(slurp(csv));
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#' && line.find_first_of("0123456789") == 0)
+      last = line;
+  if (last.empty())
+    return -1;
+  const auto comma = last.find(',');
+  return std::stod(last.substr(comma + 1));
+}
+} // namespace
+
+// A sweep serves a stop at the next step, not at the protocol's next resume point: it writes the
+// last resume point (here the end of the first 30 tau block, which no scheduled checkpoint
+// holds) and stops; the resumed sweep steps from there again, to the same table.
+TEST(GracefulStop, ASweepStopsAtTheNextStepAndResumesFromItsLastResumePoint) {
+  const std::string args =
+      "sweep --quick --quiet --no-plots --set n=300 --set lx=5 --set ly=5 "
+      "--set dt=4e-4 --set sweep_angles=24 --set sweep_min_angle=24 "
+      "--set steady_block=30 --set steady_blocks=2 --set steady_ke_drift=100 "
+      "--set steady_phi_drift=1 --set average_time=1 --set max_relax=1 "
+      "--set static_configs=1 --set steady_max_wait=300 --set checkpoint_every=1000 "
+      "--set stiff_point=false";
+  const fs::path whole = scratch("nextwhole"), cut = scratch("nextcut");
+  ASSERT_EQ(runChute(args + " --out " + whole.string()).exitCode, 0);
+  const Child c = start(args, cut);
+  // Inside the second block: past the first resume point (t = 30), far from the next (t = 60).
+  for (int k = 0; k < 6000 && lastThermoTime(cut / "thermo.csv") < 31; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_FALSE(fs::exists(cut / "checkpoint.chk")) << "no scheduled checkpoint before t = 1000";
+  ASSERT_EQ(::kill(c.pid, SIGTERM), 0);
+  const int status = waitFor(c);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), chute::kExitStopped) << slurp(c.err);
+  const std::string err = slurp(c.err);
+  EXPECT_NE(err.find("the checkpoint of t = 30 tau (the last resume point) is written"),
+            std::string::npos)
+      << err;
+  EXPECT_LT(lastThermoTime(cut / "thermo.csv"), 60) << "stopped before the block's end";
+  ASSERT_EQ(chute::readCheckpoint((cut / "checkpoint.chk").string()).state.step, 75000);
+  ASSERT_EQ(runChute("resume --quiet --no-plots " + cut.string()).exitCode, 0);
+  EXPECT_EQ(slurp(cut / "sweep.csv"), slurp(whole / "sweep.csv"));
+  EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
+  EXPECT_EQ(thermoWithoutRate(cut / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
+}
+
 TEST(GracefulStop, TheBranchPoolPassesTheStopOnAndResumesToTheSameTable) {
   const std::string args = kSweep + " --set average_time=15 --set steady_ke_drift=100 "
                                     "--set steady_phi_drift=1 --branches --jobs 2";
@@ -138,16 +188,31 @@ TEST(GracefulStop, TheBranchPoolPassesTheStopOnAndResumesToTheSameTable) {
 
 TEST(GracefulStop, ASecondSignalStopsAtOnce) {
   // The branch pool waits for its branches to reach their checkpoints after the first signal;
-  // a second one, while it waits, ends it at once (by the signal, not with 75).
+  // a second one, while it waits, ends it at once (by the signal, not with 75). The branches
+  // are held (SIGSTOP) so that the pool is still waiting when the second signal comes: they
+  // would otherwise stop within a step.
   const std::string args = kSweep + " --set average_time=15 --set steady_ke_drift=100 "
                                     "--set steady_phi_drift=1 --branches --jobs 2";
-  const fs::path cut = scratch("twice");
+  const fs::path cut = scratch("twice"), children = scratch("children");
   const Child c = start(args, cut);
   waitForFile(cut / "angle_22.00_running" / "checkpoint.chk");
+  ASSERT_EQ(std::system(("pgrep -P " + std::to_string(c.pid) + " > " + children.string()).c_str()),
+            0);
+  std::vector<pid_t> branches;
+  std::istringstream in(slurp(children));
+  for (long pid = 0; in >> pid;)
+    branches.push_back(static_cast<pid_t>(pid));
+  ASSERT_FALSE(branches.empty());
+  for (const pid_t b : branches)
+    ::kill(b, SIGSTOP);
   ASSERT_EQ(::kill(c.pid, SIGTERM), 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   ASSERT_EQ(::kill(c.pid, SIGTERM), 0);
   const int status = waitFor(c);
+  for (const pid_t b : branches) {
+    ::kill(b, SIGKILL);
+    ::kill(b, SIGCONT);
+  }
   ASSERT_TRUE(WIFSIGNALED(status)) << "exit " << WEXITSTATUS(status) << ": " << slurp(c.err);
   EXPECT_EQ(WTERMSIG(status), SIGTERM);
 }

@@ -32,13 +32,32 @@ void RunSession::maybeCheckpoint(const Simulation& sim, const std::string& proto
                                     "with chute resume {}",
                                     signalName(stopSignal()), sim.time(), dir_));
   }
-  if (checkpointSteps_ <= 0)
-    return;
   if (lastCheckpoint_ < 0) // the schedule counts from the start, or from where this process began
     lastCheckpoint_ = start_ == Start::Fresh && mode_.clockFromZero ? 0 : sim.stepCount();
-  if (sim.stepCount() - lastCheckpoint_ < checkpointSteps_)
-    return;
-  writeCheckpoint(sim, protocolState);
+  if (checkpointSteps_ > 0 && sim.stepCount() - lastCheckpoint_ >= checkpointSteps_) {
+    writeCheckpoint(sim, protocolState);
+  } else if (!mode_.ownCheckpoints) {
+    // Kept in memory (a copy of the state at each resume point of the protocol: every sample,
+    // block end or relaxation chunk), so that a stop request need not wait for the next one.
+    pendingResume_ = checkpointOf(sim, protocolState);
+  }
+}
+
+void RunSession::stopBetweenResumePoints(const Simulation& sim) {
+  const fs::path file = fs::path(dir_) / kCheckpointFile;
+  if (pendingResume_) {
+    chute::writeCheckpoint(file.string(), *pendingResume_);
+    lastCheckpoint_ = pendingResume_->state.step;
+  }
+  const std::string name = signalName(stopSignal());
+  if (!fs::exists(file))
+    throw StopRequested(fmt::format("{} at t = {:.6g} tau, before the first checkpoint: nothing to "
+                                    "resume; run the same command again with --out {}",
+                                    name, sim.time(), dir_));
+  const double at = static_cast<double>(lastCheckpoint_) * sim.params().dt;
+  throw StopRequested(fmt::format("{} at t = {:.6g} tau: the checkpoint of t = {:.6g} tau (the "
+                                  "last resume point) is written; continue with chute resume {}",
+                                  name, sim.time(), at, dir_));
 }
 
 void RunSession::checkpointNow(const Simulation& sim, const std::string& protocolState) {
@@ -47,6 +66,13 @@ void RunSession::checkpointNow(const Simulation& sim, const std::string& protoco
 }
 
 void RunSession::writeCheckpoint(const Simulation& sim, const std::string& protocolState) {
+  chute::writeCheckpoint((fs::path(dir_) / kCheckpointFile).string(),
+                         checkpointOf(sim, protocolState));
+  lastCheckpoint_ = sim.stepCount();
+  pendingResume_.reset();
+}
+
+Checkpoint RunSession::checkpointOf(const Simulation& sim, const std::string& protocolState) const {
   const fs::path out(dir_);
   Checkpoint c;
   c.configToml = settings_.toToml();
@@ -57,8 +83,7 @@ void RunSession::writeCheckpoint(const Simulation& sim, const std::string& proto
   c.state = sim.exportState();
   if (angleAnalysis_)
     c.analysisState = angleAnalysis_->saveState();
-  chute::writeCheckpoint((out / kCheckpointFile).string(), c);
-  lastCheckpoint_ = sim.stepCount();
+  return c;
 }
 
 std::pair<std::string, std::string> splitCheckpointTag(const std::string& protocolState) {

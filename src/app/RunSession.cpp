@@ -15,6 +15,7 @@
 #include "analysis/AnalysisReport.hpp"
 #include "app/RunFiles.hpp"
 #include "app/StiffSource.hpp"
+#include "app/StopRequest.hpp"
 #include "io/FaultInjection.hpp"
 #include "sim/Observables.hpp"
 #include "sim/Snapshot.hpp"
@@ -101,6 +102,8 @@ void RunSession::advance(Simulation& sim, std::int64_t steps, const std::string&
     const auto t0 = Clock::now();
     sim.step();
     fault::afterStep(sim.stepCount());
+    if (!mode_.ownCheckpoints && stopRequested()) [[unlikely]]
+      stopBetweenResumePoints(sim);
     wall_ += std::chrono::duration<double>(Clock::now() - t0).count();
     ++stepsDone_;
     const std::int64_t s = sim.stepCount();

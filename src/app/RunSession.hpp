@@ -89,6 +89,10 @@ private:
   SweepRow rowFor(const AngleResult& r) const; // this session's row of an angle's result
   std::filesystem::path folderOf(const SweepRow& row) const;
   void writeCheckpoint(const Simulation& sim, const std::string& protocolState);
+  Checkpoint checkpointOf(const Simulation& sim, const std::string& protocolState) const;
+  // A stop request between the protocol's resume points: the last of them is written (if it is
+  // not on disk already) and the run stops at this step (see pendingResume_).
+  [[noreturn]] void stopBetweenResumePoints(const Simulation& sim);
 
   // The steps of finish().
   struct StepRate {
@@ -116,6 +120,10 @@ private:
   ProgressBar bar_;
   std::int64_t thermoSteps_, dumpSteps_, checkpointSteps_;
   std::int64_t lastCheckpoint_ = -1;
+  // The protocol's last resume point that no checkpoint on disk holds yet (a sweep or branch):
+  // what a stop request inside the protocol's next stretch of steps writes, so that the run stops
+  // at once and resumes bit for bit from there (it steps that stretch again).
+  std::optional<Checkpoint> pendingResume_;
   std::int64_t stepsDone_ = 0;
   double wall_ = 0;
   std::string tag_;

@@ -1,6 +1,7 @@
 // A graceful stop on SIGTERM or SIGINT (a cluster pre-empting a job, a user's Ctrl-C): the first
-// signal asks the run to write an exact checkpoint at its next chance and exit with kExitStopped,
-// so that `chute resume` continues it bit for bit; a second signal stops the process at once.
+// signal asks the run to write an exact checkpoint after the step under way and exit with
+// kExitStopped, so that `chute resume` continues it bit for bit; a second signal stops the
+// process at once.
 #pragma once
 
 #include <stdexcept>
