@@ -112,6 +112,8 @@ Classes classify(const std::vector<Event>& events, const std::string& listedAngl
         firstCheckpointSeen = true;
       if (childrenStarted && (name == "sweep.csv" || name == "summary.json"))
         c["collector"].push_back("write:" + std::to_string(n) + ":" + name);
+      if (!childrenStarted && name == "sweep.csv") // a serial sweep writes each row at once
+        c["table write"].push_back("write:" + std::to_string(n) + ":" + name);
       continue;
     }
     const bool child = e.pid != root;
@@ -211,8 +213,10 @@ void runMatrix(const std::string& args, const std::string& listedAngles,
       ASSERT_TRUE(killed.exitCode == -1 || killed.exitCode == 128 + SIGKILL)
           << moment << ": the kill did not land\n"
           << killed.err;
+      const bool resumable =
+          fs::exists(cut / "checkpoint.chk") || fs::exists(cut / "branch_source.chk");
       auto resumed = runChute("resume --quiet --no-plots " + cut.string());
-      if (!fs::exists(cut / "checkpoint.chk") && !fs::exists(cut / "branch_source.chk")) {
+      if (!resumable) {
         // Stopped before the first checkpoint: nothing to resume, and the same command again
         // reuses the folder.
         EXPECT_EQ(cls, "start-up") << moment;
@@ -230,10 +234,20 @@ void runMatrix(const std::string& args, const std::string& listedAngles,
 
 // Every stage of the branch sweep: start-up, the tilts, the wait for steady flow, the averages,
 // the branches, the stiff point in its own process, the collector's stop search, relaxation and
-// static pile, its table writes, and checkpoint writes: 2 moments each, 22 in all.
+// static pile, its table writes, and checkpoint writes: 2 moments each, 22 in all. (The branch
+// sweep writes its table in the collector only: no "table write" class of its own.)
 TEST(KillMatrix, EveryStageOfABranchSweepResumesToTheSameBytes) {
   runMatrix(kSweep + " --branches --jobs 2 --out ", "24,23,22",
             {"start-up", "tilt", "wait for steady flow", "average", "stop search", "relaxation",
              "static pile", "stiff point", "branch", "collector", "checkpoint write"},
             2, 22);
+}
+
+// The serial sweep (`chute sweep`, the stiff point last in the same process): one moment of each
+// stage class.
+TEST(KillMatrix, EveryStageOfASerialSweepResumesToTheSameBytes) {
+  runMatrix(kSweep + " --out ", "24,23,22",
+            {"start-up", "tilt", "wait for steady flow", "average", "stop search", "relaxation",
+             "static pile", "stiff point", "table write", "checkpoint write"},
+            1, 10);
 }
