@@ -14,6 +14,7 @@
 #include "app/AnalyzeCommand.hpp"
 #include "app/BranchSweep.hpp"
 #include "app/RunCommands.hpp"
+#include "app/StationarityReplay.hpp"
 #include "app/StopRequest.hpp"
 #include "config/Settings.hpp"
 
@@ -102,6 +103,13 @@ int main(int argc, char** argv) {
   resume->add_flag("--quiet", quiet, "no progress line");
   resume->add_flag("--no-plots", noPlots, "do not draw PNGs");
 
+  std::string replayDir;
+  auto* stationarity = app.add_subcommand(
+      "stationarity", "replay the stationarity tests over a run folder's thermo.csv: for each "
+                      "angle, when the protocol's test and the correlation-aware one pass");
+  stationarity->add_option("run_dir", replayDir, "run folder with config.toml and thermo.csv")
+      ->required();
+
   chute::AnalyzeOptions an;
   auto* analyze = app.add_subcommand(
       "analyze", "analyse the snapshots of a run folder (dump.contacts + dump.lammpstrj) into "
@@ -138,6 +146,8 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*stationarity)
+      return chute::stationarityCommand(replayDir, std::cout);
     if (*analyze) {
       an.plots = !noPlots;
       return chute::analyzeCommand(an);
