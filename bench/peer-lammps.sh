@@ -2,10 +2,14 @@
 # Side-by-side throughput of chute and LAMMPS (pair gran/hertz/history) on the paper's N = 8000
 # chute flowing at 24 degrees, from the same exported state, same skin and rebuild rule, run
 # alternately in one invocation. Prints particle-steps per second and the ratios.
-# Usage: bench/peer-lammps.sh [CHUTE_BINARY] [STEPS] [ROUNDS]
+# Usage: bench/peer-lammps.sh [CHUTE_BINARY[,CHUTE_BINARY...]] [STEPS] [ROUNDS]
+# With several binaries (e.g. build/chute,build-portable/chute) each is run in every round, in
+# turn with LAMMPS, and gets a column and a ratio of its own.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=$(realpath "${1:-build/chute}")
+IFS=, read -r -a bins <<< "${1:-build/chute}"
+for k in "${!bins[@]}"; do bins[$k]=$(realpath "${bins[$k]}"); done
+bin=${bins[0]}
 steps=${2:-2000}
 rounds=${3:-2}
 work=$(mktemp -d)
@@ -23,18 +27,31 @@ lammps_rate() { # ranks
     lmp -in bench.in -log "log.$1" -screen none > /dev/null)
   awk -v n="$atoms" '/^Loop time of/ { printf "%.0f", n * $9 / $4 }' "$work/state/log.$1"
 }
-chute_rate() {
+chute_rate() { # binary
   rm -rf "$work/c"
-  OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set init="$work/state/final.data" \
+  OMP_NUM_THREADS=2 "$1" run --quiet --no-plots --set init="$work/state/final.data" \
     --set time="$(awk -v s="$steps" 'BEGIN { print s * 1e-4 }')" --set dump_every=0 \
     --set thermo_every=1 --out "$work/c" > /dev/null
   /usr/bin/python3 -c "import json,sys; print(round(json.load(open(sys.argv[1]))['particle_steps_per_second']))" "$work/c/summary.json"
 }
 
-printf "%-6s %16s %16s %16s %9s %9s\n" round "chute 2 thr" "lammps 2 ranks" "lammps 1 rank" "vs 2" "vs 1"
+for k in "${!bins[@]}"; do echo "chute $((k + 1)): ${bins[$k]}"; done
+header=$(printf "%-6s" round)
+for k in "${!bins[@]}"; do header+=$(printf " %14s" "chute $((k + 1))"); done
+header+=$(printf " %14s %14s" "lammps 2 rks" "lammps 1 rk")
+for k in "${!bins[@]}"; do header+=$(printf " %8s %8s" "$((k + 1)) vs 2" "$((k + 1)) vs 1"); done
+echo "$header"
 for r in $(seq 1 "$rounds"); do
-  c=$(chute_rate); l2=$(lammps_rate 2); l1=$(lammps_rate 1)
-  printf "%-6s %16s %16s %16s %9.2f %9.2f\n" "$r" "$c" "$l2" "$l1" \
-    "$(awk -v a="$c" -v b="$l2" 'BEGIN{print a/b}')" "$(awk -v a="$c" -v b="$l1" 'BEGIN{print a/b}')"
+  rates=()
+  for b in "${bins[@]}"; do rates+=("$(chute_rate "$b")"); done
+  l2=$(lammps_rate 2); l1=$(lammps_rate 1)
+  line=$(printf "%-6s" "$r")
+  for c in "${rates[@]}"; do line+=$(printf " %14s" "$c"); done
+  line+=$(printf " %14s %14s" "$l2" "$l1")
+  for c in "${rates[@]}"; do
+    line+=$(printf " %8.2f %8.2f" "$(awk -v a="$c" -v b="$l2" 'BEGIN{print a/b}')" \
+      "$(awk -v a="$c" -v b="$l1" 'BEGIN{print a/b}')")
+  done
+  echo "$line"
 done
 echo "(particle-steps per second, $atoms spheres incl. bed, $steps steps per run, $(nproc) cores)"
