@@ -217,9 +217,9 @@ void runMatrix(const std::string& args, const std::string& listedAngles,
           fs::exists(cut / "checkpoint.chk") || fs::exists(cut / "branch_source.chk");
       auto resumed = runChute("resume --quiet --no-plots " + cut.string());
       if (!resumable) {
-        // Stopped before the first checkpoint: nothing to resume, and the same command again
-        // reuses the folder.
-        EXPECT_EQ(cls, "start-up") << moment;
+        // Stopped before the first checkpoint (in start-up, the first tilt, or the first
+        // checkpoint's own write): nothing to resume, and the same command again reuses the
+        // folder.
         chute::test::expectOneLineError(resumed, "stopped before its first checkpoint");
         resumed = runChute(args + cut.string());
       }
@@ -234,13 +234,14 @@ void runMatrix(const std::string& args, const std::string& listedAngles,
 
 // Every stage of the branch sweep: start-up, the tilts, the wait for steady flow, the averages,
 // the branches, the stiff point in its own process, the collector's stop search, relaxation and
-// static pile, its table writes, and checkpoint writes: 2 moments each, 22 in all. (The branch
-// sweep writes its table in the collector only: no "table write" class of its own.)
+// static pile, its table writes, the source stage's table write, and checkpoint writes: 2
+// moments each, 24 in all.
 TEST(KillMatrix, EveryStageOfABranchSweepResumesToTheSameBytes) {
   runMatrix(kSweep + " --branches --jobs 2 --out ", "24,23,22",
             {"start-up", "tilt", "wait for steady flow", "average", "stop search", "relaxation",
-             "static pile", "stiff point", "branch", "collector", "checkpoint write"},
-            2, 22);
+             "static pile", "stiff point", "branch", "collector", "table write",
+             "checkpoint write"},
+            2, 24);
 }
 
 // The serial sweep (`chute sweep`, the stiff point last in the same process): one moment of each
