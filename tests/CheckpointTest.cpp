@@ -46,7 +46,8 @@ TEST(Checkpoint, RestoredRunContinuesBitForBit) {
   reference.run(300);
   Checkpoint c;
   c.configToml =
-      "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\nsteady_max_blocks = 40\n";
+      "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\nsteady_max_blocks = 40\n"
+      "steady_test = \"correlated\"\n";
   c.protocolState = "stage=2";
   c.thermoBytes = 1234;
   c.analysisState = std::string("accumulated\0sums", 16);
@@ -84,15 +85,18 @@ TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderBedDampingAndStationarityFitI
   EXPECT_EQ(oldRun.sim.cellOrder, CellOrder::Morton);
   EXPECT_EQ(oldRun.sim.contact.bedInvMass, 0.0);
   EXPECT_EQ(oldRun.protocol.stationarity.maxBlocks, 0u) << "no widening of the stationarity fit";
+  EXPECT_EQ(oldRun.protocol.steadyTest, SteadyTest::Trend) << "the trend test";
 
   c.configToml =
-      "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\nsteady_max_blocks = 40\n";
+      "n = 300\ncell_order = \"rows\"\nbed_damping_mass = \"half\"\nsteady_max_blocks = 40\n"
+      "steady_test = \"correlated\"\n";
   writeCheckpoint(file.string(), c);
   EXPECT_EQ(readCheckpoint(file.string()).configToml, c.configToml);
   Settings fresh;
   EXPECT_EQ(fresh.text("cell_order"), "rows") << "row order is the default of a new run";
   EXPECT_EQ(fresh.text("bed_damping_mass"), "half") << "the paper's m/2 is the default";
   EXPECT_EQ(fresh.integer("steady_max_blocks"), 0) << "widening is opt-in";
+  EXPECT_EQ(fresh.text("steady_test"), "trend") << "the correlated test is opt-in";
   EXPECT_EQ(RunConfig::from(fresh).sim.contact.bedInvMass, 1.0 / kMass);
 }
 

@@ -490,6 +490,35 @@ TEST(TiltProtocol, UsesItsStationaritySettings) {
   EXPECT_EQ(host.rows[0].tSteady, 2 * p.block);
 }
 
+// steady_test = correlated: the correlation-aware test decides instead. With more blocks asked
+// after the transient than the wait holds, the same flow is never steady; with 3 and a drift
+// allowance nothing exceeds, it is steady once 3 blocks follow the transient MSER finds.
+TEST(TiltProtocol, TheCorrelatedTestDecidesWhenAsked) {
+  TiltProtocolParams p = mechanicsParams();
+  p.minAngle = 10;
+  p.steadyTest = SteadyTest::Correlated;
+  p.steadyMinBlocks = 1000;
+  {
+    Simulation sim = fallingPile();
+    RecordingHost host;
+    TiltProtocol(p, BulkRegion{1.0, 1.0}).run(sim, host);
+    ASSERT_EQ(host.rows.size(), 1u);
+    EXPECT_EQ(host.rows[0].state, AngleState::Unsteady);
+    EXPECT_NEAR(host.rows[0].tSteady, p.maxWait, 1e-9);
+    EXPECT_TRUE(std::any_of(host.stages.begin(), host.stages.end(), [](const std::string& s) {
+      return s.find("blocks after the transient") != std::string::npos;
+    })) << "the wait shows the correlated test's verdict";
+  }
+  p.steadyMinBlocks = 3;
+  Simulation sim = fallingPile();
+  RecordingHost host;
+  TiltProtocol(p, BulkRegion{1.0, 1.0}).run(sim, host);
+  ASSERT_EQ(host.rows.size(), 1u);
+  EXPECT_EQ(host.rows[0].state, AngleState::Flowing);
+  EXPECT_GE(host.rows[0].tSteady, 3 * p.block);
+  EXPECT_LT(host.rows[0].tSteady, p.maxWait);
+}
+
 TEST(TiltProtocol, ABranchFromTheSourceStateRepeatsTheSerialSweepsNextAngle) {
   TiltProtocolParams p = mechanicsParams();
   p.flowAngles = {24, 22};

@@ -75,6 +75,9 @@ RunConfig RunConfig::from(Settings& s) {
   pr.stationarity.keDrift = s.real("steady_ke_drift");
   pr.stationarity.phiDrift = s.real("steady_phi_drift");
   pr.stationarity.sigmas = s.real("steady_sigmas");
+  pr.steadyTest =
+      s.text("steady_test") == "correlated" ? SteadyTest::Correlated : SteadyTest::Trend;
+  pr.steadyMinBlocks = static_cast<std::size_t>(s.integer("steady_min_blocks"));
   pr.maxWait = s.real("steady_max_wait");
   pr.average = s.real("average_time");
   pr.sampleEvery = s.real("sample_every");

@@ -182,11 +182,11 @@ Checkpoint readCheckpoint(const std::string& path) {
   c.configToml = r.text();
   // Settings added after checkpoints were first written, with the value a checkpoint from before
   // each ran with (cells along the Morton curve; m_eff = m against the bed; no widening of the
-  // stationarity fit): its settings say so, so that it goes on bit for bit under the newer
-  // defaults.
+  // stationarity fit; the trend test): its settings say so, so that it goes on bit for bit under
+  // the newer defaults.
   for (const auto& [key, before] :
        {std::pair{"cell_order", "\"morton\""}, std::pair{"bed_damping_mass", "\"mobile\""},
-        std::pair{"steady_max_blocks", "0"}})
+        std::pair{"steady_max_blocks", "0"}, std::pair{"steady_test", "\"trend\""}})
     if (c.configToml.find(fmt::format("\n{} = ", key)) == std::string::npos)
       c.configToml +=
           fmt::format("{} = {}  # from a checkpoint older than the setting\n", key, before);

@@ -169,6 +169,10 @@ std::vector<std::string> rowWarnings(const AngleResult& r, const TiltProtocolPar
 }
 
 std::string TiltProtocol::waitNote() const {
+  if (p_.steadyTest == SteadyTest::Correlated)
+    return series_.blocks() == 0
+               ? "block 1"
+               : judgeSteadyFlow(series_.keMeans(), series_.phiMeans(), p_.steadyFlowTest()).why;
   const StationarityParams& sp = p_.stationarity;
   if (series_.blocks() < sp.blocks)
     return fmt::format("block {} of the {} fitted", series_.blocks() + 1, sp.blocks);
@@ -226,7 +230,10 @@ void TiltProtocol::waitForSteadyFlow(Simulation& sim, ProtocolHost& host) {
   waited_ += p_.block;
   if (ke < p_.stopKE) {
     startRelax();
-  } else if (series_.verdict().steady) {
+  } else if (p_.steadyTest == SteadyTest::Correlated
+                 ? judgeSteadyFlow(series_.keMeans(), series_.phiMeans(), p_.steadyFlowTest())
+                       .steady
+                 : series_.verdict().steady) {
     stage_ = Stage::Average;
   } else if (waited_ >= p_.maxWait) {
     // The last block, not an average: no error to give.

@@ -10,10 +10,15 @@
 #include <vector>
 
 #include "protocol/StationarityTest.hpp"
+#include "protocol/SteadyFlowTest.hpp"
 #include "sim/Observables.hpp"
 #include "sim/Simulation.hpp"
 
 namespace chute {
+
+// Which stationarity test decides that a flow is steady: the fitted trend of the last blocks
+// (StationarityTest), or the correlation-aware test (SteadyFlowTest).
+enum class SteadyTest { Trend, Correlated };
 
 struct TiltProtocolParams {
   std::vector<double> flowAngles = {26, 25, 24, 23, 22, 21, 20}; // degrees, descending
@@ -30,12 +35,24 @@ struct TiltProtocolParams {
   int staticConfigs = 5;           // configurations measured in a static pile
   double staticSpacing = 1.0;      // tau between them
   StationarityParams stationarity; // its horizonBlocks is set by stationarityTest()
+  SteadyTest steadyTest = SteadyTest::Trend;
+  std::size_t steadyMinBlocks = 40; // Correlated: blocks after the transient, at least
 
   // The test as the protocol runs it: the drift that matters is the one the average would see,
   // so it is projected over average / block blocks.
   StationarityParams stationarityTest() const {
     StationarityParams s = stationarity;
     s.horizonBlocks = average / block;
+    return s;
+  }
+  // The correlated test with the same allowances, horizon and sigmas.
+  SteadyFlowParams steadyFlowTest() const {
+    SteadyFlowParams s;
+    s.horizonBlocks = average / block;
+    s.keDrift = stationarity.keDrift;
+    s.phiDrift = stationarity.phiDrift;
+    s.sigmas = stationarity.sigmas;
+    s.minBlocks = steadyMinBlocks;
     return s;
   }
 };
