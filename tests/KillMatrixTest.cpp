@@ -46,12 +46,11 @@ const std::string kSweep =
 // happened: each stage a process began (and the steps it took in it), each file it wrote.
 struct Event {
   std::string pid, kind, text; // kind: "stage" (text: the stage) or "write" (text: the path)
-  long first = 0, last = 0;    // a stage's steps: first..last
+  long first = 0, last = 0;    // a stretch's steps: first..last
 };
 
 std::vector<Event> readTrace(const fs::path& file) {
   std::vector<Event> events;
-  std::map<std::string, std::size_t> open; // a process's stage under way
   std::istringstream in(slurp(file));
   std::string line;
   while (std::getline(in, line)) {
@@ -59,14 +58,14 @@ std::vector<Event> readTrace(const fs::path& file) {
     Event e;
     ls >> e.pid >> e.kind;
     if (e.kind == "stage") {
-      long step = 0;
-      ls >> step;
+      long step = 0, steps = 0;
+      ls >> step >> steps;
       std::getline(ls, e.text);
       e.text = e.text.substr(1);
-      if (auto it = open.find(e.pid); it != open.end())
-        events[it->second].last = step;
-      open[e.pid] = events.size();
-      e.first = e.last = step + 1;
+      if (steps < 1)
+        continue; // a stretch of no steps offers no moment
+      e.first = step + 1;
+      e.last = step + steps;
     } else {
       ls >> e.text;
     }

@@ -97,7 +97,7 @@ void RunSession::advance(Simulation& sim, std::int64_t steps, const std::string&
   using Clock = std::chrono::steady_clock;
   auto last = Clock::now();
   std::int64_t lastStep = sim.stepCount();
-  fault::stageBegins(lastStep, stage);
+  fault::stageBegins(lastStep, steps, stage);
   for (std::int64_t k = 0; k < steps; ++k) {
     const auto t0 = Clock::now();
     sim.step();

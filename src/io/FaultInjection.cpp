@@ -70,9 +70,10 @@ void killRun() {
   std::abort(); // not reached
 }
 
-void stageBegins(std::int64_t step, std::string_view stage) {
+void stageBegins(std::int64_t step, std::int64_t steps, std::string_view stage) {
   if (!settings().trace.empty())
-    settings().log("stage " + std::to_string(step) + ' ' + std::string(stage));
+    settings().log("stage " + std::to_string(step) + ' ' + std::to_string(steps) + ' ' +
+                   std::string(stage));
 }
 
 void beforeRename(const std::string& path) {
