@@ -17,43 +17,14 @@
 #include "protocol/StationarityTest.hpp"
 #include "protocol/SteadyFlowTest.hpp"
 
+#include "SyntheticSeries.hpp"
+
 using namespace chute;
 
 namespace {
 
-// Normal draws by Box-Muller from mt19937_64: the same draws with every standard library.
-class Normal {
-public:
-  explicit Normal(std::uint64_t seed) : gen_(seed) {}
-  double operator()() {
-    if (has_) {
-      has_ = false;
-      return spare_;
-    }
-    const double u = uniform(), v = uniform();
-    const double r = std::sqrt(-2 * std::log(u));
-    spare_ = r * std::sin(2 * std::numbers::pi * v);
-    has_ = true;
-    return r * std::cos(2 * std::numbers::pi * v);
-  }
-
-private:
-  double uniform() { return (static_cast<double>(gen_() >> 11) + 0.5) * 0x1.0p-53; }
-  std::mt19937_64 gen_;
-  bool has_ = false;
-  double spare_ = 0;
-};
-
-std::vector<double> ar1(Normal& normal, std::size_t n, double rho, double sd) {
-  std::vector<double> x(n);
-  double v = sd * normal();
-  const double kick = sd * std::sqrt(1 - rho * rho);
-  for (double& e : x) {
-    e = v;
-    v = rho * v + kick * normal();
-  }
-  return x;
-}
+using test::ar1;
+using test::Normal;
 
 constexpr std::uint64_t kSeed = 32;
 constexpr int kDraws = 1000;
