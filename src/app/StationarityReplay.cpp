@@ -75,13 +75,6 @@ std::vector<Row> readRows(const std::string& path) {
   return rows;
 }
 
-SteadyFlowParams steadyParams(const TiltProtocolParams& p) {
-  SteadyFlowParams s;
-  s.horizonBlocks = p.average / p.block;
-  s.keDrift = p.stationarity.keDrift;
-  s.phiDrift = p.stationarity.phiDrift;
-  return s;
-}
 } // namespace
 
 std::vector<ReplayedAngle> replayStationarity(const std::string& thermoPath,
@@ -117,7 +110,7 @@ std::vector<ReplayedAngle> replayStationarity(const std::string& thermoPath,
         }
       }
       StationarityTest protocolTest(p.stationarityTest());
-      const SteadyFlowParams sp = steadyParams(p);
+      const SteadyFlowParams sp = p.steadyFlowTest();
       for (std::size_t n = 1; n <= a.keMeans.size(); ++n) {
         protocolTest.add(a.keMeans[n - 1], a.phiMeans[n - 1]);
         if (!a.protocolPass && protocolTest.verdict().steady)
