@@ -38,6 +38,7 @@ fs::path scratch(const std::string& name) {
 
 using Result = chute::test::ChuteResult;
 using chute::test::runChute;
+using chute::test::succeeded;
 
 using chute::test::expectOneLineError;
 
@@ -85,9 +86,10 @@ std::string tableRows(const fs::path& csv) {
 
 TEST(BranchSweep, ABranchIsTheSameAngleAdvancedDirectlyFromTheSourceState) {
   const fs::path run = scratch("direct");
-  ASSERT_EQ(runChute(kTiny + kNoStiff + " --branches --prepare --out " + run.string()).exitCode, 0);
+  ASSERT_TRUE(
+      succeeded(runChute(kTiny + kNoStiff + " --branches --prepare --out " + run.string())));
   ASSERT_TRUE(fs::exists(run / "branch_source.chk"));
-  ASSERT_EQ(runChute("branch --quiet --no-plots " + run.string() + " --angle 22").exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("branch --quiet --no-plots " + run.string() + " --angle 22")));
   const fs::path folder = run / "angle_22.00_flowing";
   ASSERT_TRUE(fs::exists(folder / "row.json")) << "the 22 deg branch flows";
   for (const char* f : {"analysis.json", "gr.csv", "pzeta.csv", "thermo.csv", "summary.json"})
@@ -152,10 +154,10 @@ TEST(BranchSweep, TheFirstBranchIsTheSerialSweepsNextAngleBitForBit) {
   // The serial sweep's 23 degrees starts from the end of 24 degrees: the source state.
   const std::string fast = kNoStiff + " --set steady_ke_drift=100 --set steady_phi_drift=1";
   const fs::path serial = scratch("serial");
-  ASSERT_EQ(runChute(kTiny + fast + " --out " + serial.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kTiny + fast + " --out " + serial.string())));
   const fs::path run = scratch("first");
-  ASSERT_EQ(runChute(kTiny + fast + " --branches --prepare --out " + run.string()).exitCode, 0);
-  ASSERT_EQ(runChute("branch --quiet --no-plots " + run.string() + " --angle 23").exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kTiny + fast + " --branches --prepare --out " + run.string())));
+  ASSERT_TRUE(succeeded(runChute("branch --quiet --no-plots " + run.string() + " --angle 23")));
   const fs::path a = serial / "angle_23.00_flowing", b = run / "angle_23.00_flowing";
   ASSERT_TRUE(fs::exists(a / "row.json"));
   for (const auto& f : fs::directory_iterator(a))
@@ -166,11 +168,12 @@ TEST(BranchSweep, TheFirstBranchIsTheSerialSweepsNextAngleBitForBit) {
 
 TEST(BranchSweep, ParallelBranchProcessesGiveTheTableOfBranchesRunOneByOne) {
   const fs::path par = scratch("parallel");
-  ASSERT_EQ(runChute(kTiny + kNoStiff + " --branches --jobs 2 --out " + par.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kTiny + kNoStiff + " --branches --jobs 2 --out " + par.string())));
   const fs::path seq = scratch("sequential");
-  ASSERT_EQ(runChute(kTiny + kNoStiff + " --branches --prepare --out " + seq.string()).exitCode, 0);
+  ASSERT_TRUE(
+      succeeded(runChute(kTiny + kNoStiff + " --branches --prepare --out " + seq.string())));
   for (const char* a : {"23", "22"})
-    ASSERT_EQ(runChute("branch --quiet --no-plots " + seq.string() + " --angle " + a).exitCode, 0);
+    ASSERT_TRUE(succeeded(runChute("branch --quiet --no-plots " + seq.string() + " --angle " + a)));
   // The 23 degree branch as a chute from before the drifts would have left it: no such keys.
   const fs::path old = seq / "angle_23.00_flowing" / "row.json";
   auto oldRow = json(old);
@@ -234,7 +237,7 @@ TEST(BranchSweep, TheStiffPointRunsWithTheScaledStepAndStiffness) {
   // (A stiff_kn below the paper's keeps the test short; the next test runs the default 2e7.)
   const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
                            "--set stiff_kn=5e6";
-  ASSERT_EQ(runChute(kTiny + fast + " --out " + run.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kTiny + fast + " --out " + run.string())));
   const fs::path folder = run / "angle_22.00_stiff";
   ASSERT_TRUE(fs::exists(folder / "analysis.json"));
   const double dt = 4e-4, kn = 2e5, stiffKn = 5e6;
@@ -274,7 +277,7 @@ TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointOrItsRenameFinishesOn
   const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
                            "--set stiff_kn=5e6";
   const fs::path whole = scratch("stiffwhole"), cut = scratch("stiffcut");
-  ASSERT_EQ(runChute(kTiny + fast + " --out " + whole.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kTiny + fast + " --out " + whole.string())));
 
   const fs::path pidFile = scratch("stiffpid");
   ASSERT_EQ(
@@ -340,7 +343,7 @@ TEST(BranchSweep, TheStiffPointGoesToTheLowestListedAngleThatFlowedSteadily) {
                            "--set steady_blocks=3 --set stiff_kn=5e6";
   const fs::path to22 = scratch("lowest22"), to1 = scratch("lowest1"), par = scratch("lowestpar");
   const fs::path par22 = scratch("lowestpar22");
-  ASSERT_EQ(runChute(kTiny + fast + " --out " + to22.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kTiny + fast + " --out " + to22.string())));
   const std::string listed1 =
       kTiny + fast + " --set sweep_angles=24,23,22,1 --set sweep_min_angle=1";
   const Result serial = runChute(listed1 + " --out " + to1.string());
@@ -367,7 +370,7 @@ TEST(BranchSweep, TheStiffPointGoesToTheLowestListedAngleThatFlowedSteadily) {
   ASSERT_TRUE(fs::exists(par / "angle_22.00_stiff" / "row.json"));
   expectSameState(readCheckpoint((par / "stiff_source.chk").string()).state,
                   finalState(par / "angle_22.00_flowing"));
-  ASSERT_EQ(runChute(kTiny + fast + " --branches --jobs 2 --out " + par22.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kTiny + fast + " --branches --jobs 2 --out " + par22.string())));
   EXPECT_EQ(slurp(par / "angle_22.00_stiff" / "row.json"),
             slurp(par22 / "angle_22.00_stiff" / "row.json"));
   EXPECT_NE(slurp(par / "sweep.csv").find("\n22,flowing,"), std::string::npos);
@@ -392,8 +395,8 @@ TEST(BranchSweep, AStiffSourceWithoutItsAngleIsTheLastListedAngles) {
   const fs::path run = scratch("oldsource");
   const std::string fast = " --set steady_ke_drift=100 --set steady_phi_drift=1 "
                            "--set stiff_kn=5e6";
-  ASSERT_EQ(runChute(kTiny + fast + " --branches --prepare --out " + run.string()).exitCode, 0);
-  ASSERT_EQ(runChute("branch --quiet --no-plots " + run.string() + " --angle 22").exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kTiny + fast + " --branches --prepare --out " + run.string())));
+  ASSERT_TRUE(succeeded(runChute("branch --quiet --no-plots " + run.string() + " --angle 22")));
   Checkpoint src = readCheckpoint((run / "angle_22.00_flowing" / "final.chk").string());
   src.protocolState = "stiff-source 3"; // sweep_angles 24, 23, 22: no index 3
   writeCheckpoint((run / "stiff_source.chk").string(), src);
@@ -423,7 +426,7 @@ TEST(BranchSweep, BranchProcessesRunTheStiffPointAndReportAFailedBranch) {
   // Collecting now names the branch that is missing.
   expectOneLineError(runChute("sweep --collect " + run.string()), "23 deg (not started)");
   fs::remove(run / "angle_23.00_flowing");
-  ASSERT_EQ(runChute("resume --quiet --no-plots " + run.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("resume --quiet --no-plots " + run.string())));
   EXPECT_NE(slurp(run / "sweep.csv").find(",20000000,"), std::string::npos);
 }
 
@@ -439,7 +442,7 @@ TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
   const fs::path cut = scratch("cut");
   fs::create_directories(cut);
   fs::copy_file(whole / "branch_source.chk", cut / "branch_source.chk");
-  ASSERT_EQ(runChute("branch --quiet --no-plots " + whole.string() + " --angle 23").exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("branch --quiet --no-plots " + whole.string() + " --angle 23")));
 
   const fs::path pidFile = scratch("pid");
   ASSERT_EQ(std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY +
@@ -459,7 +462,7 @@ TEST(BranchSweep, AKilledBranchResumesIntoTheSameStateBitForBit) {
   ASSERT_TRUE(fs::exists(running / "checkpoint.chk"));
   // The folder is taken: chute branch refuses it and points to chute resume.
   expectOneLineError(runChute("branch " + cut.string() + " --angle 23"), "chute resume");
-  ASSERT_EQ(runChute("resume --quiet --no-plots " + running.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("resume --quiet --no-plots " + running.string())));
   const fs::path a = whole / "angle_23.00_flowing", b = cut / "angle_23.00_flowing";
   expectSameState(finalState(a), finalState(b));
   EXPECT_EQ(slurp(a / "row.json"), slurp(b / "row.json"));
@@ -473,7 +476,7 @@ TEST(BranchSweep, ASweepKilledWhileItsBranchesRunResumesToTheSameTable) {
                            " --set average_time=15 --set steady_ke_drift=100 "
                            "--set steady_phi_drift=1 --branches --jobs 2 --out ";
   const fs::path whole = scratch("sweepwhole");
-  ASSERT_EQ(runChute(args + whole.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(args + whole.string())));
   const fs::path cut = scratch("sweepcut"), pidFile = scratch("sweeppid");
   ASSERT_EQ(std::system((std::string("OMP_NUM_THREADS=2 ") + CHUTE_BINARY + " " + args +
                          cut.string() + " > /dev/null 2>&1 & echo $! > " + pidFile.string())
@@ -488,7 +491,7 @@ TEST(BranchSweep, ASweepKilledWhileItsBranchesRunResumesToTheSameTable) {
   ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_FALSE(fs::exists(cut / "summary.json")) << "killed before the end";
-  ASSERT_EQ(runChute("resume --quiet --no-plots " + cut.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("resume --quiet --no-plots " + cut.string())));
   EXPECT_EQ(tableRows(cut / "sweep.csv"), tableRows(whole / "sweep.csv"));
   EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
 }

@@ -29,6 +29,7 @@ fs::path scratch(const std::string& name) {
 using Result = chute::test::ChuteResult;
 using chute::test::runChute;
 using chute::test::slurp;
+using chute::test::succeeded;
 
 const char* kSmall = "--quiet --no-plots --set n=60 --set lx=4 --set ly=4 --set time=0.05";
 
@@ -334,7 +335,7 @@ TEST(CommandLine, ASweepDropsTheSamplesOfAFlowThatStopsDuringItsAverage) {
 // A data file whose bed spheres have another mass than m is refused: the law takes them as m.
 TEST(CommandLine, RefusesADataFileWhoseBedSpheresAreNotOfMassM) {
   const fs::path out = scratch("bedmass");
-  ASSERT_EQ(runChute(std::string("run ") + kSmall + " --out " + out.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(std::string("run ") + kSmall + " --out " + out.string())));
   std::istringstream in(slurp(out / "final.data"));
   std::string text, line;
   bool changed = false;

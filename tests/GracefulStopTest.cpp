@@ -22,6 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 using chute::test::runChute;
 using chute::test::slurp;
+using chute::test::succeeded;
 using chute::test::thermoWithoutRate;
 
 fs::path scratch(const std::string& name) {
@@ -72,7 +73,7 @@ const std::string kSweep =
 
 TEST(GracefulStop, ARunStoppedBySigtermCheckpointsAndResumesBitForBit) {
   const fs::path whole = scratch("whole"), cut = scratch("cut");
-  ASSERT_EQ(runChute(kRun + " --out " + whole.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kRun + " --out " + whole.string())));
   std::mt19937 rng = chute::test::killMoments();
   const Child c = start(kRun, cut);
   waitForFile(cut / "thermo.csv");
@@ -90,7 +91,7 @@ TEST(GracefulStop, ARunStoppedBySigtermCheckpointsAndResumesBitForBit) {
   ASSERT_TRUE(fs::exists(cut / "checkpoint.chk"));
   EXPECT_FALSE(fs::exists(cut / "final.data"));
 
-  ASSERT_EQ(runChute("resume --quiet --no-plots " + cut.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("resume --quiet --no-plots " + cut.string())));
   EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
   EXPECT_EQ(slurp(cut / "dump.lammpstrj"), slurp(whole / "dump.lammpstrj"));
   EXPECT_EQ(thermoWithoutRate(cut / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
@@ -98,7 +99,7 @@ TEST(GracefulStop, ARunStoppedBySigtermCheckpointsAndResumesBitForBit) {
 
 TEST(GracefulStop, ASweepStoppedBySigintResumesToTheSameTable) {
   const fs::path whole = scratch("sweepwhole"), cut = scratch("sweepcut");
-  ASSERT_EQ(runChute(kSweep + " --out " + whole.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(kSweep + " --out " + whole.string())));
   std::mt19937 rng = chute::test::killMoments();
   const Child c = start(kSweep, cut);
   waitForFile(cut / "checkpoint.chk");
@@ -111,7 +112,7 @@ TEST(GracefulStop, ASweepStoppedBySigintResumesToTheSameTable) {
     GTEST_SKIP() << "the sweep finished before the signal landed (a very fast machine)";
   ASSERT_EQ(WEXITSTATUS(status), chute::kExitStopped) << slurp(c.err);
   EXPECT_NE(slurp(c.err).find("stopped by SIGINT"), std::string::npos) << slurp(c.err);
-  ASSERT_EQ(runChute("resume --quiet --no-plots " + cut.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("resume --quiet --no-plots " + cut.string())));
   EXPECT_EQ(slurp(cut / "sweep.csv"), slurp(whole / "sweep.csv"));
   EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
 }
@@ -143,7 +144,7 @@ TEST(GracefulStop, ASweepStopsAtTheNextStepAndResumesFromItsLastResumePoint) {
       "--set static_configs=1 --set steady_max_wait=300 --set checkpoint_every=1000 "
       "--set stiff_point=false";
   const fs::path whole = scratch("nextwhole"), cut = scratch("nextcut");
-  ASSERT_EQ(runChute(args + " --out " + whole.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(args + " --out " + whole.string())));
   const Child c = start(args, cut);
   // Inside the second block: past the first resume point (t = 30), far from the next (t = 60).
   for (int k = 0; k < 6000 && lastThermoTime(cut / "thermo.csv") < 31; ++k)
@@ -159,7 +160,7 @@ TEST(GracefulStop, ASweepStopsAtTheNextStepAndResumesFromItsLastResumePoint) {
       << err;
   EXPECT_LT(lastThermoTime(cut / "thermo.csv"), 60) << "stopped before the block's end";
   ASSERT_EQ(chute::readCheckpoint((cut / "checkpoint.chk").string()).state.step, 75000);
-  ASSERT_EQ(runChute("resume --quiet --no-plots " + cut.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("resume --quiet --no-plots " + cut.string())));
   EXPECT_EQ(slurp(cut / "sweep.csv"), slurp(whole / "sweep.csv"));
   EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
   EXPECT_EQ(thermoWithoutRate(cut / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
@@ -169,7 +170,7 @@ TEST(GracefulStop, TheBranchPoolPassesTheStopOnAndResumesToTheSameTable) {
   const std::string args = kSweep + " --set average_time=15 --set steady_ke_drift=100 "
                                     "--set steady_phi_drift=1 --branches --jobs 2";
   const fs::path whole = scratch("poolwhole"), cut = scratch("poolcut");
-  ASSERT_EQ(runChute(args + " --out " + whole.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute(args + " --out " + whole.string())));
   const Child c = start(args, cut);
   // Once both branches run.
   waitForFile(cut / "angle_22.00_running" / "checkpoint.chk");
@@ -181,7 +182,7 @@ TEST(GracefulStop, TheBranchPoolPassesTheStopOnAndResumesToTheSameTable) {
   EXPECT_NE(slurp(c.err).find("the branches wrote their checkpoints"), std::string::npos)
       << slurp(c.err);
   EXPECT_FALSE(fs::exists(cut / "summary.json"));
-  ASSERT_EQ(runChute("resume --quiet --no-plots " + cut.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("resume --quiet --no-plots " + cut.string())));
   EXPECT_EQ(slurp(cut / "sweep.csv"), slurp(whole / "sweep.csv"));
   EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
 }

@@ -68,6 +68,19 @@ inline ChuteResult runChute(const std::string& args, int threads = 2,
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(errFile), slurp(outFile)};
 }
 
+// Success of one run of the program; on failure, its exit code and what it printed, so that a
+// failure on a machine nobody can log in to (CI) says why.
+inline ::testing::AssertionResult succeeded(const ChuteResult& r) {
+  if (r.exitCode == 0)
+    return ::testing::AssertionSuccess();
+  const auto tail = [](const std::string& s) {
+    return s.size() > 4000 ? s.substr(s.size() - 4000) : s;
+  };
+  return ::testing::AssertionFailure() << "chute exited with " << r.exitCode << "\nstderr:\n"
+                                       << tail(r.err) << "\nstdout:\n"
+                                       << tail(r.out);
+}
+
 // A failure the program reports as it should: a non-zero exit and one line on stderr that
 // mentions `mention`.
 inline void expectOneLineError(const ChuteResult& r, const std::string& mention) {

@@ -19,6 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 using chute::test::runChute;
 using chute::test::slurp;
+using chute::test::succeeded;
 using chute::test::thermoWithoutRate;
 
 fs::path scratch(const std::string& name) {
@@ -39,7 +40,7 @@ std::string fileLimit(int kilobytes) {
 
 TEST(WriteFailure, AFullDiskStopsARunInOneLineAndResumeContinuesBitForBit) {
   const fs::path whole = scratch("whole"), cut = scratch("cut");
-  ASSERT_EQ(runChute("run " + kArgs + " --out " + whole.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("run " + kArgs + " --out " + whole.string())));
 
   const auto failed = runChute("run " + kArgs + " --out " + cut.string(), 2, fileLimit(300));
   chute::test::expectOneLineError(failed, (cut / "dump.lammpstrj").string());
@@ -50,7 +51,7 @@ TEST(WriteFailure, AFullDiskStopsARunInOneLineAndResumeContinuesBitForBit) {
   EXPECT_FALSE(fs::exists(cut / "final.data")) << "the run stopped before its end";
 
   // Space is back: the run goes on from its last checkpoint to the uninterrupted run's bytes.
-  ASSERT_EQ(runChute("resume --quiet --no-plots " + cut.string()).exitCode, 0);
+  ASSERT_TRUE(succeeded(runChute("resume --quiet --no-plots " + cut.string())));
   EXPECT_EQ(slurp(cut / "final.data"), slurp(whole / "final.data"));
   EXPECT_EQ(slurp(cut / "dump.lammpstrj"), slurp(whole / "dump.lammpstrj"));
   EXPECT_EQ(thermoWithoutRate(cut / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
