@@ -1,9 +1,13 @@
-// Block averages: pooled ratios and the standard error of block estimates, counted by hand.
+// Block averages: pooled ratios and the standard error of block estimates, counted by hand;
+// blocking errors against the exact variance of the mean of AR(1) noise.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "analysis/BlockAverage.hpp"
+
+#include "SyntheticSeries.hpp"
 
 using namespace chute;
 
@@ -53,4 +57,63 @@ TEST(AnalysisBlockAverage, ASpreadFarBelowTheValueKeepsItsDigits) {
     ba.add(std::vector<double>{0.6 + 1e-10 * k});
   const Estimate e = ba.pooled(4).estimate([](std::span<const double> v) { return v[0]; });
   EXPECT_NEAR(e.error, 1e-10 * std::sqrt(5.0 / 4.0 / 3.0), 1e-15);
+}
+
+TEST(AnalysisBlockAverage, BlockingLevelsAreSumsOfPairsByHand) {
+  // Eight frames of one channel: levels of 8, 4 and 2 blocks with minBlocks 2.
+  BlockAverage ba(1);
+  for (double v : {1.0, 3.0, 5.0, 7.0, 2.0, 2.0, 4.0, 4.0})
+    ba.add(std::vector<double>{v});
+  const BlockingSums s = ba.blocking(2);
+  ASSERT_EQ(s.levels.size(), 3u);
+  EXPECT_EQ(s.levels[1].size(), 4u);
+  EXPECT_DOUBLE_EQ(s.levels[1][1][0], 12.0);
+  EXPECT_DOUBLE_EQ(s.levels[2][0][0], 16.0);
+  EXPECT_DOUBLE_EQ(s.all[0], 28.0);
+  // Three frames: one level, the spread over single frames (the rule cannot be met).
+  BlockAverage three(2);
+  for (double v : {1.0, 3.0, 2.0})
+    three.add(std::vector<double>{v, 1.0});
+  const Estimate e =
+      three.blocking().estimate([](std::span<const double> v) { return v[0] / v[1]; });
+  EXPECT_DOUBLE_EQ(e.value, 2.0);
+  EXPECT_NEAR(e.error, std::sqrt(2.0 / 3.0 / 2.0), 1e-14);
+  // A fixed number of blocks is the old estimate exactly.
+  const auto ratio = [](std::span<const double> v) { return v[0] / v[1]; };
+  EXPECT_EQ(three.errorSums(10).estimate(ratio).error, three.pooled(10).estimate(ratio).error);
+}
+
+TEST(AnalysisBlockAverage, BlockingErrorsOfAr1RatiosMatchTheExactVarianceOfTheMean) {
+  // Frames of (count 1, value x) with x AR(1): the ratio of pooled sums is the mean of x, whose
+  // variance is known exactly. Taking the frames as independent underestimates it by about
+  // (1 - rho) / (1 + rho); blocking must not.
+  test::Normal normal(4101);
+  const auto ratio = [](std::span<const double> v) { return v[1] / v[0]; };
+  for (double rho : {0.3, 0.9, 0.98}) {
+    const std::size_t n = std::size_t{1} << 14;
+    const double exact = test::ar1MeanVariance(rho, 1.0, static_cast<double>(n));
+    double blocking = 0, single = 0;
+    int covered = 0;
+    const int draws = 100;
+    for (int d = 0; d < draws; ++d) {
+      BlockAverage ba(2);
+      double mean = 0;
+      for (double x : test::ar1(normal, n, rho, 1.0)) {
+        ba.add(std::vector<double>{1.0, x});
+        mean += x / static_cast<double>(n);
+      }
+      const Estimate e = ba.blocking().estimate(ratio);
+      const Estimate frames = ba.errorSums(n).estimate(ratio);
+      blocking += e.error * e.error / exact / draws;
+      single += frames.error * frames.error / exact / draws;
+      covered += std::fabs(mean) < 2 * e.error;
+    }
+    std::cout << "[ blocking sums, AR(1) ] rho " << rho << ": var(mean) blocking/exact " << blocking
+              << ", frames as independent/exact " << single << ", coverage of 2 errors "
+              << covered / double(draws) << "\n";
+    EXPECT_NEAR(blocking, 1.0, 0.12) << "rho " << rho;
+    EXPECT_GE(covered, 88) << "rho " << rho;
+    EXPECT_LT(single, 1.2 * (1 - rho) / (1 + rho))
+        << "the naive error is low by (1 - rho)/(1 + rho)";
+  }
 }

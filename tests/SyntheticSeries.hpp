@@ -47,4 +47,11 @@ inline std::vector<double> ar1(Normal& normal, std::size_t n, double rho, double
   return x;
 }
 
+// Exact variance of the mean of n consecutive AR(1) samples (variance sd^2):
+// sd^2 / n [(1 + rho) / (1 - rho) - 2 rho (1 - rho^n) / (n (1 - rho)^2)].
+inline double ar1MeanVariance(double rho, double sd, double n) {
+  return sd * sd / n *
+         ((1 + rho) / (1 - rho) - 2 * rho * (1 - std::pow(rho, n)) / (n * (1 - rho) * (1 - rho)));
+}
+
 } // namespace chute::test

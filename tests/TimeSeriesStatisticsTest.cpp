@@ -19,14 +19,8 @@ using namespace chute;
 namespace {
 
 using test::ar1;
+using test::ar1MeanVariance;
 using test::Normal;
-
-// Exact variance of the mean of n consecutive AR(1) samples (variance sd^2):
-// sd^2 / n [(1 + rho) / (1 - rho) - 2 rho (1 - rho^n) / (n (1 - rho)^2)].
-double ar1MeanVariance(double rho, double sd, double n) {
-  return sd * sd / n *
-         ((1 + rho) / (1 - rho) - 2 * rho * (1 - std::pow(rho, n)) / (n * (1 - rho) * (1 - rho)));
-}
 
 } // namespace
 

@@ -53,7 +53,9 @@ struct AnalysisParams {
   double sqBin = 0.1;  // 1/d, radial bins of S(|q|)
   int sqSpread = 6;    // half-width in grid points of the Gaussian spreading (~1e-6 error)
 
-  std::size_t blocks = 10; // block averages: statistical errors from this many time blocks
+  // Statistical errors: 0, by blocking (BlockAverage::blocking, correlation-aware); N > 0, from
+  // N contiguous time blocks taken as independent.
+  std::size_t blocks = 0;
 };
 
 } // namespace chute

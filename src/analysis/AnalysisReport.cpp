@@ -85,9 +85,18 @@ json definitions(const AnalysisParams& p) {
   return {
       {"units", "d = m = g = 1; forces in m g, stresses in m g / d^2, energies in m g d, "
                 "velocities in sqrt(g d), tau = sqrt(d / g)"},
-      {"errors", fmt::format("standard errors from {} contiguous time blocks of configurations "
-                             "(block estimates from pooled sums); null or nan with one block",
-                             p.blocks)},
+      {"errors",
+       p.blocks == 0
+           ? std::string("correlation-aware standard errors by blocking (Flyvbjerg & Petersen "
+                         "1989): the spread of estimates over blocks of 1, 2, 4, ... consecutive "
+                         "configurations (block estimates from pooled sums), the block length "
+                         "chosen by the rule of Lee et al., Phys. Rev. E 83, 066706 (2011), "
+                         "among lengths with at least 8 blocks; null or nan with one "
+                         "configuration")
+           : fmt::format("standard errors from {} contiguous time blocks of configurations "
+                         "taken as independent (block estimates from pooled sums); null or nan "
+                         "with one block",
+                         p.blocks)},
       {"bed_top", "height of the highest bed-sphere centre; profile heights h are above it"},
       {"free_surface", "bed top + twice the mean height of the mobile spheres above the bed top"},
       {"bulk_region",

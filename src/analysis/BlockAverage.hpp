@@ -15,6 +15,11 @@ struct Estimate {
   double error = std::numeric_limits<double>::quiet_NaN(); // NaN with fewer than two blocks
 };
 
+// sqrt(sum (x - mean)^2 / (n (n - 1))), the standard error of the mean of n independent
+// estimates; centred (two passes), so that a spread far below the value, as of phi in a pile at
+// rest, keeps the digits that a sum of squares would cancel away.
+double standardErrorOfSpread(const std::vector<double>& v);
+
 // Sums of the same channels, pooled over all configurations and over each block.
 struct PooledSums {
   std::vector<double> all;
@@ -33,19 +38,50 @@ struct PooledSums {
       if (std::isfinite(x))
         v.push_back(x);
     }
-    if (v.size() >= 2) {
-      // Centred (two passes): a spread far below the value, as of phi in a pile at rest, keeps
-      // its digits, which the sum of squares would cancel away.
-      const double nb = static_cast<double>(v.size());
-      double m = 0, ss = 0;
-      for (double x : v)
-        m += x / nb;
-      for (double x : v)
-        ss += (x - m) * (x - m);
-      e.error = std::sqrt(ss / (nb * (nb - 1)));
-    }
+    if (v.size() >= 2)
+      e.error = standardErrorOfSpread(v);
     return e;
   }
+};
+
+// The sums of the same channels over blocks of 1, 2, 4, ... consecutive configurations: the
+// correlation-aware error of Flyvbjerg & Petersen's blocking (J. Chem. Phys. 91, 461 (1989)),
+// for estimates that are functions of pooled sums.
+struct BlockingSums {
+  std::vector<double> all;
+  std::vector<std::vector<std::vector<double>>> levels; // levels[j][b]: block b of 2^j frames
+  std::size_t frames = 0;
+  std::size_t minBlocks = 8;
+
+  // f on the pooled sums of the whole series, and its standard error: at each level, the
+  // spread of f over the level's blocks (as PooledSums gives it; blocks where f is not finite
+  // left out); the level is the lowest that meets Lee et al.'s rule (BlockingRule::MinimumError,
+  // analysis/TimeSeriesStatistics.hpp) among those with at least minBlocks blocks, else the
+  // highest of those (a series too short for its correlation time: the error is then low).
+  // Fewer than minBlocks configurations: the spread over single configurations.
+  template <class F> Estimate estimate(F&& f) const {
+    Estimate e;
+    e.value = f(std::span<const double>(all));
+    std::vector<double> errors;
+    std::vector<double> v;
+    for (std::size_t j = 0; j < levels.size(); ++j) {
+      v.clear();
+      for (const auto& b : levels[j]) {
+        const double x = f(std::span<const double>(b));
+        if (std::isfinite(x))
+          v.push_back(x);
+      }
+      if (v.size() < 2 || (j > 0 && v.size() < minBlocks))
+        break;
+      errors.push_back(standardErrorOfSpread(v));
+    }
+    if (!errors.empty())
+      e.error = errors[chooseLevel(errors)];
+    return e;
+  }
+
+private:
+  std::size_t chooseLevel(const std::vector<double>& errors) const;
 };
 
 // The per-configuration sums of a fixed number of channels, in time order.
@@ -60,6 +96,12 @@ public:
   // length. The blocks must be longer than the correlation time for the errors to hold; with
   // the default ten blocks a run of many correlation times is needed.
   PooledSums pooled(std::size_t blocks) const;
+  // The blocking levels, down to the last with at least minBlocks blocks (an odd last block
+  // of a level is left out of the next, as in Flyvbjerg & Petersen's pairwise averaging).
+  BlockingSums blocking(std::size_t minBlocks = 8) const;
+  // What the analysis estimates its errors from: blocking (fixedBlocks = 0, the default), or
+  // a fixed number of blocks as one level (`chute analyze --blocks N`).
+  BlockingSums errorSums(std::size_t fixedBlocks) const;
   // The whole state, for checkpoints (io/BinaryArchive).
   template <class Archive> void visit(Archive& a) {
     a(channels_);

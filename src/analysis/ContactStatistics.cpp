@@ -184,7 +184,7 @@ void ContactStatistics::add(const Snapshot& s, const PileGeometry& g) {
 }
 
 ContactStatisticsResult ContactStatistics::result() const {
-  const PooledSums ps = series_.pooled(p_.blocks);
+  const BlockingSums ps = series_.errorSums(p_.blocks);
   ContactStatisticsResult r;
   auto est = [&](std::size_t num, std::size_t den) {
     return ps.estimate([=](std::span<const double> v) { return ratio(v, num, den); });

@@ -188,7 +188,7 @@ void DepthProfiles::add(const Snapshot& s, const PileGeometry& g) {
 }
 
 DepthProfilesResult DepthProfiles::result() const {
-  const PooledSums ps = series_.pooled(p_.blocks);
+  const BlockingSums ps = series_.errorSums(p_.blocks);
   const std::size_t nb = bins_.count;
   // Lambdas below capture copies, not this.
   const LinearBins bins = bins_;

@@ -128,7 +128,7 @@ void PairCorrelation::add(const Snapshot& s, const Slab& centres, double partner
 }
 
 PairCorrelationResult PairCorrelation::result() const {
-  const PooledSums ps = series_.pooled(blocks_);
+  const BlockingSums ps = series_.errorSums(blocks_);
   PairCorrelationResult r;
   r.r = bins_;
   r.rMax = bins_.count ? bins_.hi() : 0.0;

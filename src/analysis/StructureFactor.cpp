@@ -162,7 +162,7 @@ void StructureFactor::add(const Snapshot& s, const Slab& slab) {
 }
 
 StructureFactorResult StructureFactor::result() const {
-  const PooledSums ps = series_.pooled(p_.blocks);
+  const BlockingSums ps = series_.errorSums(p_.blocks);
   StructureFactorResult r;
   r.q = bins_;
   const std::size_t nb = bins_.count;

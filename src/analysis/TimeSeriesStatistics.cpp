@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace chute {
 
@@ -114,6 +115,19 @@ Inefficiency statisticalInefficiency(std::span<const double> x, const Inefficien
   return r;
 }
 
+std::optional<std::size_t> minimumErrorLevel(std::span<const double> errors, std::size_t samples) {
+  if (errors.empty())
+    return std::nullopt;
+  const double e0 = errors[0];
+  for (std::size_t j = 0; j < errors.size(); ++j) {
+    const double bsize = std::ldexp(1.0, static_cast<int>(j));
+    const double ratio = e0 > 0 ? errors[j] / e0 : 1.0;
+    if (bsize * bsize * bsize > 2 * static_cast<double>(samples) * std::pow(ratio, 4))
+      return j;
+  }
+  return std::nullopt;
+}
+
 double chiSquareQuantile(double p, double nu) {
   // Bisection on P(nu/2, x/2) = p: monotone, and the quantile lies below nu + 20 sqrt(2 nu) + 40.
   double lo = 0, hi = nu + 20 * std::sqrt(2 * nu) + 40;
@@ -160,16 +174,10 @@ BlockingResult blockingError(std::span<const double> x, BlockingRule rule, std::
     ++usable;
   std::size_t chosen = usable - 1;
   if (rule == BlockingRule::MinimumError) {
-    const double e0 = r.errors[0];
-    for (std::size_t j = 0; j < usable; ++j) {
-      const double bsize = std::ldexp(1.0, static_cast<int>(j));
-      const double ratio = e0 > 0 ? r.errors[j] / e0 : 1.0;
-      if (bsize * bsize * bsize > 2 * static_cast<double>(n0) * std::pow(ratio, 4)) {
-        chosen = j;
-        r.plateau = true;
-        break;
-      }
-    }
+    const std::optional<std::size_t> j =
+        minimumErrorLevel(std::span<const double>(r.errors).first(usable), n0);
+    r.plateau = j.has_value();
+    chosen = j.value_or(chosen);
   } else {
     std::vector<double> tail(terms.size());
     double sum = 0;

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -77,6 +78,11 @@ enum class BlockingRule {
 BlockingResult blockingError(std::span<const double> x,
                              BlockingRule rule = BlockingRule::MinimumError,
                              std::size_t minBlocks = 8, double alpha = 0.01);
+
+// BlockingRule::MinimumError on the estimates errors[j] at levels j = 0, 1, ... (blocks of 2^j
+// of `samples` samples, every level with enough blocks to count): the lowest level that meets
+// the rule, or none.
+std::optional<std::size_t> minimumErrorLevel(std::span<const double> errors, std::size_t samples);
 
 // The 1 - alpha quantile of chi^2 with nu degrees of freedom (for the blocking test).
 double chiSquareQuantile(double oneMinusAlpha, double nu);

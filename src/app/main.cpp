@@ -129,7 +129,9 @@ int main(int argc, char** argv) {
                       "a contact is plastic when zeta >= 1 - this (default 1e-6)");
   analyze->add_option("--gr-bin", an.grBin, "g(r) bin width (d, default 0.01)");
   analyze->add_option("--gr-max", an.grMax, "g(r) range (d, default 4, at most half the box)");
-  analyze->add_option("--blocks", an.blocks, "time blocks for the errors (default 10)");
+  analyze->add_option(
+      "--blocks", an.blocks,
+      "errors from N time blocks taken as independent (default: by blocking, correlation-aware)");
   analyze->add_flag("--quiet", an.quiet, "no summary on stdout");
   analyze->add_flag("--no-plots", noPlots, "do not draw PNGs");
 

@@ -1,7 +1,6 @@
 // The tilt-down state machine; every decision is a test on measured KE and phi.
 #include "protocol/TiltProtocol.hpp"
 
-#include <array>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -10,18 +9,19 @@
 #include <fmt/format.h>
 
 #include "analysis/BlockAverage.hpp"
+#include "analysis/TimeSeriesStatistics.hpp"
 #include "protocol/TiltProtocolState.hpp"
 
 namespace chute {
 
 namespace {
-// Mean and standard error of a series of configurations from (up to) ten contiguous blocks, as
-// the analysis estimates its own quantities.
-Estimate blockMean(const std::vector<double>& v) {
-  BlockAverage b(2); // channels: count, value
-  for (double x : v)
-    b.add(std::array{1.0, x});
-  return b.pooled(10).estimate([](std::span<const double> s) { return s[1] / s[0]; });
+// Mean and correlation-aware standard error of a series of configurations: sqrt(s^2 g / N), g
+// the statistical inefficiency (pymbar's estimator). The KE of a flowing pile stays correlated
+// for tens of tau, longer than the blocks of a blocking analysis with enough blocks can resolve
+// in a 200 tau window (docs/protocol.md, Averages).
+Estimate seriesMean(const std::vector<double>& v) {
+  const MeanWithError m = meanWithError(v);
+  return {.value = m.mean, .error = m.error};
 }
 
 } // namespace
@@ -306,7 +306,7 @@ bool TiltProtocol::sampleAverage(Simulation& sim, ProtocolHost& host, std::size_
 }
 
 AngleResult TiltProtocol::averageRow(std::size_t samples) const {
-  const Estimate k = blockMean(averageKe_), f = blockMean(averagePhi_);
+  const Estimate k = seriesMean(averageKe_), f = seriesMean(averagePhi_);
   AngleResult row{.thetaDeg = theta_,
                   .state = AngleState::Flowing,
                   .tSteady = waited_,
@@ -363,7 +363,7 @@ AngleResult TiltProtocol::measurePile(Simulation& sim, ProtocolHost& host, std::
     phis.push_back(o.phiBulk);
     host.sample(sim, theta_, state);
   }
-  const Estimate k = blockMean(kes), f = blockMean(phis);
+  const Estimate k = seriesMean(kes), f = seriesMean(phis);
   return {.thetaDeg = theta_,
           .state = state,
           .tSteady = waited_,
