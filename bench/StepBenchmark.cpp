@@ -7,6 +7,7 @@
 #include "BenchmarkStates.hpp"
 #include "FlatKernel.hpp"
 #include "kernels/ContactKernel.hpp"
+#include "kernels/PairData.hpp"
 
 #include <cmath>
 
@@ -236,5 +237,116 @@ BENCHMARK(BM_NeighbourBuild)
     ->UseRealTime();
 BENCHMARK(BM_Reorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_MortonReorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// The contact kernel's parts alone, on one thread, over the whole list of the N = 8000 flow as
+// one block: 0 the touching test, 1 the test and the compaction, 2 the law through the pair
+// indices (as the production kernel loads its inputs), 3 all three, 4 the law on inputs
+// already staged in unit-stride arrays (the cost of its arithmetic alone: no loads through
+// indices), 5 the in-order sum onto particles. The law runs as the set-up pass, which leaves
+// the history as it is, so every iteration does the same work. ns_per_touching divides by the
+// touching pairs: the cost model of docs/performance.md.
+enum class KernelPart { Touching, Compaction, Law, TestCompactLaw, LawOnStagedInputs, Sum };
+
+void BM_KernelParts(benchmark::State& state) {
+  const auto part = static_cast<KernelPart>(state.range(0));
+  KernelInputs in;
+  const VerletList& list = in.sim.pairs();
+  in.pairs.resize(list.size());
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(list.size());
+  const PairData d = pairData(in.setupLaw, in.store, in.box(), list, in.history, in.pairs);
+  std::uint32_t* flag = in.pairs.flag.data();
+  std::uint32_t* active = in.pairs.active.data();
+  std::uint32_t* position = in.pairs.position.data();
+  markTouching(d, flag, 0, np);
+  const std::ptrdiff_t count = compactTouching(d, flag, 0, np, active, position, 0);
+
+  // The law's inputs and history of every touching pair, in touching order.
+  std::vector<AlignedVector<double>> c(16, AlignedVector<double>(static_cast<std::size_t>(count)));
+  const ParticleStore& p = in.store;
+  for (std::ptrdiff_t m = 0; m < count; ++m) {
+    const std::uint32_t k = active[m], a = list.i[k], b = list.j[k];
+    const double v[16] = {
+        in.box().wrapDx(p.x[a] - p.x[b]),
+        in.box().wrapDy(p.y[a] - p.y[b]),
+        p.z[a] - p.z[b],
+        p.vx[a] - p.vx[b],
+        p.vy[a] - p.vy[b],
+        p.vz[a] - p.vz[b],
+        p.wx[a],
+        p.wy[a],
+        p.wz[a],
+        p.wx[b],
+        p.wy[b],
+        p.wz[b],
+        1.0 / (std::max(p.invMass[a], d.law.bedInvMass) + std::max(p.invMass[b], d.law.bedInvMass)),
+        in.history.sx[k],
+        in.history.sy[k],
+        in.history.sz[k]};
+    for (int q = 0; q < 16; ++q)
+      c[static_cast<std::size_t>(q)][static_cast<std::size_t>(m)] = v[q];
+  }
+  const double* s[16];
+  for (int q = 0; q < 16; ++q)
+    s[q] = c[static_cast<std::size_t>(q)].data();
+
+  double *fx = in.store.fx.data(), *fy = in.store.fy.data(), *fz = in.store.fz.data();
+  double *tx = in.store.tx.data(), *ty = in.store.ty.data(), *tz = in.store.tz.data();
+  double *ofx = in.pairs.fx.data(), *ofy = in.pairs.fy.data(), *ofz = in.pairs.fz.data();
+  double *otx = in.pairs.tx.data(), *oty = in.pairs.ty.data(), *otz = in.pairs.tz.data();
+  const std::uint32_t *pi = list.i.data(), *pj = list.j.data();
+  for (auto _ : state) {
+    switch (part) {
+    case KernelPart::Touching:
+      markTouching(d, flag, 0, np);
+      break;
+    case KernelPart::Compaction:
+    case KernelPart::TestCompactLaw:
+      markTouching(d, flag, 0, np);
+      compactTouching(d, flag, 0, np, active, position, 0);
+      if (part == KernelPart::Compaction)
+        break;
+      [[fallthrough]];
+    case KernelPart::Law:
+#pragma omp simd
+      for (std::ptrdiff_t m = 0; m < count; ++m)
+        d.template evaluate<double, false>(m);
+      break;
+    case KernelPart::LawOnStagedInputs:
+#pragma omp simd
+      for (std::ptrdiff_t m = 0; m < count; ++m) {
+        const ContactInput ci{s[0][m], s[1][m], s[2][m], s[3][m],  s[4][m],  s[5][m], s[6][m],
+                              s[7][m], s[8][m], s[9][m], s[10][m], s[11][m], s[12][m]};
+        ContactOutput o;
+        ContactState next;
+        contactForce<double>(d.law, ci, s[13][m], s[14][m], s[15][m], o, next);
+        ofx[m] = o.fx, ofy[m] = o.fy, ofz[m] = o.fz, otx[m] = o.tx, oty[m] = o.ty, otz[m] = o.tz;
+      }
+      break;
+    case KernelPart::Sum:
+      for (std::ptrdiff_t m = 0; m < count; ++m) {
+        const std::uint32_t k = active[m], a = pi[k], b = pj[k];
+        fx[a] += ofx[m], fy[a] += ofy[m], fz[a] += ofz[m];
+        tx[a] += otx[m], ty[a] += oty[m], tz[a] += otz[m];
+        fx[b] -= ofx[m], fy[b] -= ofy[m], fz[b] -= ofz[m];
+        tx[b] += otx[m], ty[b] += oty[m], tz[b] += otz[m];
+      }
+      break;
+    }
+    benchmark::DoNotOptimize(ofx);
+    benchmark::DoNotOptimize(fx);
+    benchmark::DoNotOptimize(flag);
+  }
+  state.counters["touching_pairs"] = static_cast<double>(count);
+  state.counters["list_pairs"] = static_cast<double>(np);
+  state.counters["ns_per_touching"] = benchmark::Counter(
+      static_cast<double>(count) * 1e-9,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+BENCHMARK(BM_KernelParts)
+    ->ArgName("touch0_compact1_law2_all3_staged4_sum5")
+    ->DenseRange(0, 5)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();
