@@ -5,10 +5,10 @@ namespace chute {
 
 void PairForceArrays::resize(std::size_t pairs) {
   for (auto* c : {&fx, &fy, &fz, &tx, &ty, &tz})
-    c->resize(pairs);
-  active.resize(pairs);
-  flag.resize(pairs);
-  position.resize(pairs);
+    resizeWithHeadroom(*c, pairs);
+  resizeWithHeadroom(active, pairs);
+  resizeWithHeadroom(flag, pairs);
+  resizeWithHeadroom(position, pairs);
 }
 
 std::string_view kernelName(ContactKernel k) {

@@ -11,7 +11,7 @@ namespace chute {
 
 void ContactHistory::resize(std::size_t pairs) {
   for (auto* c : {&sx, &sy, &sz, &touching, &plastic})
-    c->resize(pairs);
+    resizeWithHeadroom(*c, pairs);
     // Zeroed in parallel: at a rebuild every ~13 steps a serial fill left the other thread idle
     // (resize zeroes only a grown tail, serially, and it is small).
 #pragma omp parallel
@@ -52,9 +52,9 @@ void HistoryCarry::collect(const VerletList& list, const ContactHistory& history
       for (std::size_t t = 1; t < start.size(); ++t)
         start[t] += start[t - 1];
       for (auto* v : {&a_, &b_})
-        v->resize(start.back());
+        resizeWithHeadroom(*v, start.back());
       for (auto* v : {&sx_, &sy_, &sz_, &plastic_})
-        v->resize(start.back());
+        resizeWithHeadroom(*v, start.back());
     }
     std::size_t m = start[me];
     for (std::ptrdiff_t k = share.begin; k < share.end; ++k)

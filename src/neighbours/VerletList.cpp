@@ -187,8 +187,8 @@ void VerletList::build(const ParticleStore& store, const PeriodicBox& box, const
   begin[0] = 0;
   for (std::size_t a = 0; a < n; ++a)
     begin[a + 1] = begin[a] + partners[a];
-  i.resize(begin[n]);
-  j.resize(begin[n]);
+  resizeWithHeadroom(i, begin[n]);
+  resizeWithHeadroom(j, begin[n]);
 #pragma omp parallel
   {
     const IndexRange share = threadShare(rowCount, 1);
