@@ -91,8 +91,10 @@ json definitions(const AnalysisParams& p) {
                          "1989): the spread of estimates over blocks of 1, 2, 4, ... consecutive "
                          "configurations (block estimates from pooled sums), the block length "
                          "chosen by the rule of Lee et al., Phys. Rev. E 83, 066706 (2011), "
-                         "among lengths with at least 8 blocks; null or nan with one "
-                         "configuration")
+                         "among lengths with at least 8 blocks; where no length meets it, the "
+                         "larger of the longest blocks' error and sqrt(s^2 g / N) over single "
+                         "configurations, g their statistical inefficiency; null or nan with "
+                         "one configuration")
            : fmt::format("standard errors from {} contiguous time blocks of configurations "
                          "taken as independent (block estimates from pooled sums); null or nan "
                          "with one block",

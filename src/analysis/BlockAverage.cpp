@@ -2,6 +2,7 @@
 #include "analysis/BlockAverage.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 #include "analysis/TimeSeriesStatistics.hpp"
@@ -80,13 +81,20 @@ BlockingSums BlockAverage::errorSums(std::size_t fixedBlocks) const {
   BlockingSums s;
   s.frames = frames_;
   s.minBlocks = 2;
+  s.fixed = true;
   s.all = std::move(p.all);
   s.levels.push_back(std::move(p.blocks));
   return s;
 }
 
-std::size_t BlockingSums::chooseLevel(const std::vector<double>& errors) const {
-  return minimumErrorLevel(errors, frames).value_or(errors.size() - 1);
+double BlockingSums::chooseError(const std::vector<double>& errors,
+                                 const std::vector<double>& single) const {
+  if (fixed)
+    return errors[0];
+  // The rule counts the configurations where f is defined.
+  if (const std::optional<std::size_t> j = minimumErrorLevel(errors, single.size()))
+    return errors[*j];
+  return std::max(errors.back(), meanWithError(single).error);
 }
 
 } // namespace chute

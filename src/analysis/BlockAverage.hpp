@@ -52,18 +52,21 @@ struct BlockingSums {
   std::vector<std::vector<std::vector<double>>> levels; // levels[j][b]: block b of 2^j frames
   std::size_t frames = 0;
   std::size_t minBlocks = 8;
+  bool fixed = false; // errorSums(N > 0): one level, N blocks taken as independent
 
   // f on the pooled sums of the whole series, and its standard error: at each level, the
   // spread of f over the level's blocks (as PooledSums gives it; blocks where f is not finite
-  // left out); the level is the lowest that meets Lee et al.'s rule (BlockingRule::MinimumError,
-  // analysis/TimeSeriesStatistics.hpp) among those with at least minBlocks blocks, else the
-  // highest of those (a series too short for its correlation time: the error is then low).
-  // Fewer than minBlocks configurations: the spread over single configurations.
+  // left out), among levels with at least minBlocks blocks; the level is the lowest that meets
+  // Lee et al.'s rule (BlockingRule::MinimumError, analysis/TimeSeriesStatistics.hpp). Where none
+  // does, the blocks are shorter than the correlation time (as for KE, correlated over tens of
+  // tau, in a 200 tau window): the error is then the larger of the longest level's and
+  // sqrt(s^2 g / N) of f on single configurations, g their statistical inefficiency, which
+  // resolves correlations over up to about a tenth of the series. Fewer than two finite
+  // configurations: NaN.
   template <class F> Estimate estimate(F&& f) const {
     Estimate e;
     e.value = f(std::span<const double>(all));
-    std::vector<double> errors;
-    std::vector<double> v;
+    std::vector<double> errors, single, v;
     for (std::size_t j = 0; j < levels.size(); ++j) {
       v.clear();
       for (const auto& b : levels[j]) {
@@ -74,14 +77,16 @@ struct BlockingSums {
       if (v.size() < 2 || (j > 0 && v.size() < minBlocks))
         break;
       errors.push_back(standardErrorOfSpread(v));
+      if (j == 0)
+        single = v;
     }
     if (!errors.empty())
-      e.error = errors[chooseLevel(errors)];
+      e.error = chooseError(errors, single);
     return e;
   }
 
 private:
-  std::size_t chooseLevel(const std::vector<double>& errors) const;
+  double chooseError(const std::vector<double>& errors, const std::vector<double>& single) const;
 };
 
 // The per-configuration sums of a fixed number of channels, in time order.

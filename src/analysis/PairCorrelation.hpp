@@ -37,7 +37,11 @@ public:
   const LinearBins& bins() const { return bins_; }
   bool consistent() const { return series_.consistent(); }
   template <class Archive> void visit(Archive& a) {
-    a(blocks_);
+    // The block count is a setting of the run that reads the state, not of the one that wrote
+    // it (a resumed run estimates every error as its settings say); the slot stays for the
+    // format.
+    std::size_t archivedBlocks = blocks_;
+    a(archivedBlocks);
     a(bins_);
     series_.visit(a);
   }

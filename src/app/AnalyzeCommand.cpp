@@ -61,6 +61,9 @@ int analyzeCommand(const AnalyzeOptions& o) {
         o.plasticTolerance >= 0 && o.plasticTolerance < 1, "a value in [0, 1)");
   check("--gr-bin", o.grBin, o.grBin > 0, "a bin width > 0");
   check("--gr-max", o.grMax, o.grMax > 0, "a range > 0");
+  if (o.blocks < 0)
+    throw std::invalid_argument(fmt::format(
+        "--blocks {}: expected a number of blocks > 0 (without it: errors by blocking)", o.blocks));
   if (!(o.to >= o.from))
     throw std::invalid_argument(
         fmt::format("--from {} --to {}: expected from <= to", o.from, o.to));
