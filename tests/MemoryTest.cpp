@@ -2,6 +2,7 @@
 // length across rebuilds (std::vector alone would keep up to twice it).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -24,19 +25,31 @@ TEST(Memory, GrowingByAFewKeepsAnEighthOfHeadroomNotTwice) {
   EXPECT_EQ(v.capacity(), 1126u);
 }
 
-TEST(Memory, PairListArraysStayWithinAnEighthOfTheListAcrossRebuilds) {
+TEST(Memory, PairListArraysStayWithinAnEighthOfTheLongestListAcrossRebuilds) {
+  // A copy of the dense pile starts with exact capacities; its flow rebuilds the list every
+  // dozen steps or so, and the list must grow past that first length for the test to test the
+  // growth. std::vector alone would leave up to twice the longest list.
   Simulation sim = test::densePile();
+  const std::size_t first = sim.pairs().size();
   const std::int64_t rebuildsBefore = sim.rebuildCount();
-  sim.run(3000);
+  std::size_t longest = first;
+  for (int chunk = 0; chunk < 100; ++chunk) {
+    sim.run(30);
+    longest = std::max(longest, sim.pairs().size());
+  }
   ASSERT_GT(sim.rebuildCount(), rebuildsBefore + 10) << "the flow must rebuild its list";
-  const auto within = [](std::size_t capacity, std::size_t size, const char* what) {
-    EXPECT_LE(capacity, size + size / 8 + 1)
-        << what << ": capacity " << capacity << ", length " << size;
+  ASSERT_GT(longest, first) << "the list never grew past its first allocation";
+  const auto within = [&](std::size_t capacity, const char* what) {
+    EXPECT_GE(capacity, longest) << what;
+    EXPECT_LE(capacity, longest + longest / 8 + 1)
+        << what << ": capacity " << capacity << ", longest list " << longest;
   };
-  const std::size_t pairs = sim.pairs().size();
-  within(sim.pairs().i.capacity(), pairs, "list i");
-  within(sim.history().sx.capacity(), pairs, "history sx");
-  within(sim.history().plastic.capacity(), pairs, "history plastic");
-  within(sim.pairForces().fx.capacity(), pairs, "pair forces fx");
-  within(sim.pairForces().flag.capacity(), pairs, "pair flags");
+  within(sim.pairs().i.capacity(), "list i");
+  within(sim.pairs().j.capacity(), "list j");
+  within(sim.history().sx.capacity(), "history sx");
+  within(sim.history().plastic.capacity(), "history plastic");
+  within(sim.pairForces().fx.capacity(), "pair forces fx");
+  within(sim.pairForces().flag.capacity(), "pair flags");
+  within(sim.pairForces().active.capacity(), "touching pairs");
+  within(sim.pairForces().position.capacity(), "pair positions");
 }

@@ -291,7 +291,7 @@ void VerletList::indexBlocks(std::size_t n) {
         }
       }
       crossBegin[blocks] = offset;
-      crossPairs.resize(offset);
+      resizeWithHeadroom(crossPairs, offset);
     }
     for (std::ptrdiff_t k = share.begin; k < share.end; ++k)
       if (i[k] >> shift != j[k] >> shift)

@@ -26,12 +26,13 @@ template <class T, std::size_t Alignment = 64> struct AlignedAllocator {
 
 template <class T> using AlignedVector = std::vector<T, AlignedAllocator<T>>;
 
-// Resizes v to n, and when it must grow, to an eighth more than n rather than to twice its
-// capacity, as std::vector grows: an array as long as the pair list, whose length wanders by a
-// few pairs from rebuild to rebuild, would otherwise keep up to twice what it uses.
+// Resizes v to n; when it must grow past an earlier allocation, to an eighth more than n rather
+// than to twice its capacity, as std::vector grows: an array as long as the pair list, whose
+// length wanders by a few pairs from rebuild to rebuild, would otherwise keep up to twice what
+// it uses. The first allocation is exact.
 template <class V> void resizeWithHeadroom(V& v, std::size_t n) {
   if (n > v.capacity())
-    v.reserve(n + n / 8);
+    v.reserve(v.capacity() == 0 ? n : n + n / 8);
   v.resize(n);
 }
 
