@@ -238,7 +238,8 @@ BENCHMARK(BM_NeighbourBuild)
 BENCHMARK(BM_Reorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_MortonReorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
-// The contact kernel's parts alone, on one thread, over the whole list of the N = 8000 flow as
+// The contact kernel's parts alone, on one thread, over the whole list of the N = 8000 flow (8251
+// spheres with the bed) as
 // one block: 0 the touching test, 1 the test and the compaction, 2 the law through the pair
 // indices (as the production kernel loads its inputs), 3 all three, 4 the law on inputs
 // already staged in unit-stride arrays (the cost of its arithmetic alone: no loads through
