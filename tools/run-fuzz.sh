@@ -58,7 +58,12 @@ artifacts="$build/fuzz-artifacts"
 mkdir -p "$artifacts"
 # Without address randomisation, as tools/run-sanitizers.sh says why.
 norandom() {
-  if setarch "$(uname -m)" -R true 2> /dev/null; then setarch "$(uname -m)" -R "$@"; else "$@"; fi
+  if setarch "$(uname -m)" -R true 2> /dev/null; then
+    setarch "$(uname -m)" -R "$@"
+  else
+    echo "$(basename "$0"): setarch -R refused here; running with address randomisation" >&2
+    "$@"
+  fi
 }
 failed=0
 for t in "${targets[@]}"; do

@@ -14,7 +14,12 @@ case "$which" in asan|tsan|all) ;; *) echo "run-sanitizers: expected asan, tsan 
 # (google/sanitizers#1614, llvm-project#57653). Without address randomisation (setarch -R, which
 # every child inherits) they start reliably; where setarch cannot, the command runs as it is.
 norandom() {
-  if setarch "$(uname -m)" -R true 2> /dev/null; then setarch "$(uname -m)" -R "$@"; else "$@"; fi
+  if setarch "$(uname -m)" -R true 2> /dev/null; then
+    setarch "$(uname -m)" -R "$@"
+  else
+    echo "$(basename "$0"): setarch -R refused here; running with address randomisation" >&2
+    "$@"
+  fi
 }
 
 configure() { # folder, sanitizer flags
