@@ -270,7 +270,10 @@ LineFit fitLine(std::span<const double> y) {
   if (n == 0)
     return f;
   const double nd = static_cast<double>(n);
-  const double yMean = meanOf(y);
+  // Each sample divided before it is summed, as the protocol's trend test has always summed.
+  double yMean = 0;
+  for (double v : y)
+    yMean += v / nd;
   f.intercept = yMean;
   f.residuals.assign(n, 0.0);
   if (n < 2) {

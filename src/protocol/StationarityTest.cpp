@@ -6,34 +6,13 @@
 #include <stdexcept>
 #include <utility>
 
+#include "analysis/TimeSeriesStatistics.hpp"
+
 namespace chute {
 
 Trend fitTrend(const std::vector<double>& y) {
-  Trend t;
-  const std::size_t n = y.size();
-  if (n < 2)
-    return t;
-  // Centred sums: the same numbers as the normal equations, without their cancellation.
-  const double xMean = 0.5 * static_cast<double>(n - 1);
-  double yMean = 0;
-  for (double v : y)
-    yMean += v / static_cast<double>(n);
-  double sxx = 0, sxy = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double dx = static_cast<double>(k) - xMean;
-    sxx += dx * dx;
-    sxy += dx * (y[k] - yMean);
-  }
-  t.slope = sxy / sxx;
-  if (n > 2) {
-    double ss = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double r = y[k] - yMean - t.slope * (static_cast<double>(k) - xMean);
-      ss += r * r;
-    }
-    t.slopeError = std::sqrt(ss / static_cast<double>(n - 2) / sxx);
-  }
-  return t;
+  const LineFit f = fitLine(y);
+  return {.slope = f.slope, .slopeError = f.slopeError};
 }
 
 void StationarityTest::add(double ke, double phi) {

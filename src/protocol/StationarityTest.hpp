@@ -56,7 +56,7 @@ private:
 
 // Least-squares line through (0, y0), (1, y1), ...: its slope per block and the standard error of
 // that slope from the scatter about the line (zero for fewer than three points, where there is
-// no scatter to estimate it from).
+// no scatter to estimate it from): fitLine's (analysis/TimeSeriesStatistics.hpp) slope and error.
 struct Trend {
   double slope = 0, slopeError = 0;
 };
