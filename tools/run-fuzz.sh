@@ -56,15 +56,6 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/chute-fuzz.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 artifacts="$build/fuzz-artifacts"
 mkdir -p "$artifacts"
-# Without address randomisation, as tools/run-sanitizers.sh says why.
-norandom() {
-  if setarch "$(uname -m)" -R true 2> /dev/null; then
-    setarch "$(uname -m)" -R "$@"
-  else
-    echo "$(basename "$0"): setarch -R refused here; running with address randomisation" >&2
-    "$@"
-  fi
-}
 failed=0
 for t in "${targets[@]}"; do
   corpus="$work/$t"
@@ -74,9 +65,10 @@ for t in "${targets[@]}"; do
   done
   log="$work/$t.log"
   status=OK
+  # Without address randomisation (tools/norandom says why).
   OMP_NUM_THREADS=1 ASAN_OPTIONS=abort_on_error=1:detect_leaks=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    norandom "$build/tests/fuzz/chute_fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+    tools/norandom "$build/tests/fuzz/chute_fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
       -print_final_stats=1 -artifact_prefix="$root/$artifacts/$t-" "$corpus" > "$log" 2>&1 ||
     status=FAILED
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)

@@ -9,19 +9,6 @@ cd "$(dirname "$0")/.."
 which="${1:-all}"
 case "$which" in asan|tsan|all) ;; *) echo "run-sanitizers: expected asan, tsan or all, not '$which'" >&2; exit 2 ;; esac
 
-# Clang 14's sanitizer runtimes assume at most 28-30 bits of mmap randomisation; on a kernel set
-# to 32 (vm.mmap_rnd_bits), some sanitized processes crash as they start, at random
-# (google/sanitizers#1614, llvm-project#57653). Without address randomisation (setarch -R, which
-# every child inherits) they start reliably; where setarch cannot, the command runs as it is.
-norandom() {
-  if setarch "$(uname -m)" -R true 2> /dev/null; then
-    setarch "$(uname -m)" -R "$@"
-  else
-    echo "$(basename "$0"): setarch -R refused here; running with address randomisation" >&2
-    "$@"
-  fi
-}
-
 configure() { # folder, sanitizer flags
   cmake -S . -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
     -DCHUTE_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS="$2 -fno-omit-frame-pointer -Wno-pass-failed" \
@@ -31,14 +18,15 @@ configure() { # folder, sanitizer flags
 
 if [ "$which" != tsan ]; then
   # Every report is an error: the process stops at the first (no recovery). The one suppression
-  # is libomp's own leak (tools/lsan.supp). Left out, for CI's time: the quick sweep, the kill
+  # is libomp's own leak (tools/lsan.supp). Run without address randomisation (tools/norandom
+  # says why). Left out, for CI's time: the quick sweep, the kill
   # matrix and the branch-sweep kill tests, whose code paths the Resume, TiltProtocol,
   # GracefulStop and other BranchSweep tests run too.
   configure build-asan "-fsanitize=address,undefined -fno-sanitize-recover=all"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
   LSAN_OPTIONS=suppressions="$PWD/tools/lsan.supp":print_suppressions=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    norandom ctest --test-dir build-asan --output-on-failure -LE 'long|python' \
+    tools/norandom ctest --test-dir build-asan --output-on-failure -LE 'long|python' \
       -E 'QuickSweep|KillMatrix|BranchSweep\.(AKilled|ASweepKilled|TheStiffPoint|AStiffPoint)|Resume\.AKillDuring'
 fi
 
@@ -50,7 +38,7 @@ if [ "$which" != asan ]; then
   # leaves libomp's own (uninstrumented) internals out of the race detection.
   OMP_TOOL_LIBRARIES="$archer" OMP_NUM_THREADS=2 ARCHER_OPTIONS=verbose=0 \
   TSAN_OPTIONS=halt_on_error=1:ignore_noninstrumented_modules=1 \
-    norandom ctest --test-dir build-tsan --output-on-failure \
+    tools/norandom ctest --test-dir build-tsan --output-on-failure \
       -R '^(Determinism|Kernels/EveryKernel|ContactKernel|ReferenceKernel|NeighbourList|ThreadShare|Conservation|Checkpoint)\.'
 fi
 echo "run-sanitizers: $which clean"
