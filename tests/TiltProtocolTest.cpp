@@ -474,6 +474,14 @@ TiltProtocolParams mechanicsParams() {
   p.stationarity.phiDrift = 1;
   return p;
 }
+
+// The protocol under p over a falling pile, recorded.
+RecordingHost runOnFallingPile(const TiltProtocolParams& p) {
+  Simulation sim = fallingPile();
+  RecordingHost host;
+  TiltProtocol(p, BulkRegion{1.0, 1.0}).run(sim, host);
+  return host;
+}
 } // namespace
 
 TEST(TiltProtocol, UsesItsStationaritySettings) {
@@ -481,10 +489,7 @@ TEST(TiltProtocol, UsesItsStationaritySettings) {
   // (the default test would need ten).
   TiltProtocolParams p = mechanicsParams();
   p.minAngle = 10; // 24 deg only: the next angle, 8 deg, is below it
-  Simulation sim = fallingPile();
-  RecordingHost host;
-  TiltProtocol protocol(p, BulkRegion{1.0, 1.0});
-  protocol.run(sim, host);
+  const RecordingHost host = runOnFallingPile(p);
   ASSERT_EQ(host.rows.size(), 1u);
   EXPECT_EQ(host.rows[0].state, AngleState::Flowing);
   EXPECT_EQ(host.rows[0].tSteady, 2 * p.block);
@@ -499,9 +504,7 @@ TEST(TiltProtocol, TheCorrelatedTestDecidesWhenAsked) {
   p.steadyTest = SteadyTest::Correlated;
   p.steadyMinBlocks = 1000;
   {
-    Simulation sim = fallingPile();
-    RecordingHost host;
-    TiltProtocol(p, BulkRegion{1.0, 1.0}).run(sim, host);
+    const RecordingHost host = runOnFallingPile(p);
     ASSERT_EQ(host.rows.size(), 1u);
     EXPECT_EQ(host.rows[0].state, AngleState::Unsteady);
     EXPECT_NEAR(host.rows[0].tSteady, p.maxWait, 1e-9);
@@ -510,9 +513,7 @@ TEST(TiltProtocol, TheCorrelatedTestDecidesWhenAsked) {
     })) << "the wait shows the correlated test's verdict";
   }
   p.steadyMinBlocks = 3;
-  Simulation sim = fallingPile();
-  RecordingHost host;
-  TiltProtocol(p, BulkRegion{1.0, 1.0}).run(sim, host);
+  const RecordingHost host = runOnFallingPile(p);
   ASSERT_EQ(host.rows.size(), 1u);
   EXPECT_EQ(host.rows[0].state, AngleState::Flowing);
   EXPECT_GE(host.rows[0].tSteady, 3 * p.block);
