@@ -120,6 +120,10 @@ TEST(AnalysisCommand, BadRunFoldersGiveOneLineErrorsAndKeepEarlierOutputs) {
   expectOneLineError(runChute("analyze --no-plots " + bad.string()), "dump.lammpstrj:");
   EXPECT_EQ(slurp(bad / "analysis.json"), before);
 
+  // A negative block count is refused before anything is written.
+  expectOneLineError(runChute("analyze --no-plots --blocks -3 " + cut.string()), "--blocks -3");
+  EXPECT_EQ(slurp(cut / "analysis.json"), before);
+
   // A run without samples has no contact dump.
   const fs::path none = scratch("none");
   ASSERT_EQ(runChute(std::string("run ") + kSmall + " --set analyze_every=0 --out " + none.string())
