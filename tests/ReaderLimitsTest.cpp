@@ -493,10 +493,26 @@ TEST(ReaderLimits, SettingsRefuseNonAsciiCharactersOutsideStringsAndComments) {
   Settings s;
   s.loadToml(ok.string());
   EXPECT_EQ(s.text("init"), "/tmp/caf\u00e9.data");
+  // Wherever TOML lets a string begin, its non-ASCII characters pass the check (toml++ then
+  // judges the document; these keys are not chute's, so it refuses them as unknown settings).
+  for (const char* text :
+       {"\"caf\u00e9\" = 1\n", "a.\"\u00e9\" = 1\n", "a = [\"\u00e9\", '\u00e9']\n",
+        "a = [\n  \"\u00e9\",\n]\n", "a = { b = \"\u00e9\", c = '\u00e9' }\n"}) {
+    const fs::path f = scratch("string-places.toml");
+    test::writeText(f, text);
+    try {
+      Settings().loadToml(f.string());
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const std::exception& e) {
+      EXPECT_EQ(std::string(e.what()).find("non-ASCII"), std::string::npos) << text << e.what();
+    }
+  }
   for (const auto& [name, text, line] :
        {std::tuple<std::string, std::string, int>{"after-value.toml", "n = 5\u00e9\n", 1},
         {"key.toml", "n = 5\n\u00e9 = 1\n", 2},
-        {"multi-line.toml", "init = \"\"\"a\\\n  \u00e9\"\"\"\n", 2}}) {
+        {"multi-line.toml", "init = \"\"\"a\\\n  \u00e9\"\"\"\n", 2},
+        // a quote inside a bare value opens no string (the fuzzer's input, shortened)
+        {"quote-in-value.toml", "n = 5\ninit=+stead'tt\u0120b\n", 2}}) {
     const fs::path f = scratch(name);
     test::writeText(f, text);
     expectRefused([&] { Settings().loadToml(f.string()); },

@@ -261,9 +261,16 @@ double parseReal(const std::string& s, bool& ok) {
 // TOML allows such characters nowhere else (keys and values other than strings are ASCII), and
 // toml++ 3.3 reaches __builtin_unreachable() (undefined behaviour) when it tests some of them,
 // e.g. U+00A1 to U+0499, for whitespace: after a value, or after a backslash in a multi-line
-// string. So they are refused before the text is parsed.
+// string. So they are refused before the text is parsed. A quote opens a string only where TOML
+// lets one begin (a key at a line's start or after '.', a value after '=', '[', ',' or '{'):
+// toml++ reads a quote inside a bare token as part of the token, and tests the characters after
+// it for whitespace.
 std::size_t nonAsciiOutsideStrings(std::string_view t) {
   enum class In { Toml, Comment, Basic, Literal, MultiBasic, MultiLiteral } in = In::Toml;
+  char last = '\n'; // the last character of the TOML text proper, blanks aside
+  auto opensString = [&] {
+    return last == '\n' || last == '=' || last == '[' || last == ',' || last == '{' || last == '.';
+  };
   auto ascii = [&](std::size_t i) { return static_cast<unsigned char>(t[i]) < 0x80; };
   // A run of quotes at i: a multi-line string ends with 3 to 5 (one or two of them its own).
   auto quotes = [&](std::size_t i, char q) {
@@ -280,23 +287,29 @@ std::size_t nonAsciiOutsideStrings(std::string_view t) {
         return i;
       if (c == '#') {
         in = In::Comment;
-      } else if (c == '"' || c == '\'') {
+      } else if ((c == '"' || c == '\'') && opensString()) {
         const bool multi = quotes(i, c) >= 3;
         in = c == '"' ? (multi ? In::MultiBasic : In::Basic)
                       : (multi ? In::MultiLiteral : In::Literal);
         if (multi)
           i += 2;
+        last = c;
+      } else if (c != ' ' && c != '\t') {
+        last = c;
       }
       break;
     case In::Comment:
-      if (c == '\n')
+      if (c == '\n') {
         in = In::Toml;
+        last = c;
+      }
       break;
     case In::Basic:
     case In::Literal:
-      if (c == '\n' || c == (in == In::Basic ? '"' : '\''))
+      if (c == '\n' || c == (in == In::Basic ? '"' : '\'')) {
         in = In::Toml;
-      else if (in == In::Basic && c == '\\')
+        last = c;
+      } else if (in == In::Basic && c == '\\')
         ++i; // the escaped character, whatever it is: toml++ checks it
       break;
     case In::MultiBasic:
@@ -311,6 +324,7 @@ std::size_t nonAsciiOutsideStrings(std::string_view t) {
       } else if (c == q && quotes(i, q) >= 3) {
         i += std::min<std::size_t>(quotes(i, q), 5) - 1;
         in = In::Toml;
+        last = q;
       }
       break;
     }
