@@ -239,18 +239,17 @@ BENCHMARK(BM_Reorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_MortonReorder)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 // The contact kernel's parts alone, on one thread, over the whole list of the N = 8000 flow (8251
-// spheres with the bed) as
-// one block: 0 the touching test, 1 the test and the compaction, 2 the law through the pair
-// indices (as the production kernel loads its inputs), 3 all three, 4 the law on inputs
-// already staged in unit-stride arrays (the cost of its arithmetic alone: no loads through
-// indices), 5 the in-order sum onto particles. The law runs as the set-up pass, which leaves
-// the history as it is, so every iteration does the same work. ns_per_touching divides by the
-// touching pairs: the cost model of docs/performance.md.
+// spheres with the bed), or of that flow tiled, as one block: 0 the touching test, 1 the test and
+// the compaction, 2 the law through the pair indices (as the production kernel loads its inputs), 3
+// all three, 4 the law on inputs already staged in unit-stride arrays (the cost of its arithmetic
+// alone: no loads through indices), 5 the in-order sum onto particles. The law runs as the set-up
+// pass, which leaves the history as it is, so every iteration does the same work. ns_per_touching
+// divides by the touching pairs: the cost model of docs/performance.md.
 enum class KernelPart { Touching, Compaction, Law, TestCompactLaw, LawOnStagedInputs, Sum };
 
 void BM_KernelParts(benchmark::State& state) {
   const auto part = static_cast<KernelPart>(state.range(0));
-  KernelInputs in;
+  KernelInputs in(static_cast<int>(state.range(1)));
   const VerletList& list = in.sim.pairs();
   in.pairs.resize(list.size());
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(list.size());
@@ -344,9 +343,11 @@ void BM_KernelParts(benchmark::State& state) {
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+// tiles 16: the same flow tiled 16 x 16 times (N = 2.1 million), where the parts' data no longer
+// fit in the caches.
 BENCHMARK(BM_KernelParts)
-    ->ArgName("touch0_compact1_law2_all3_staged4_sum5")
-    ->DenseRange(0, 5)
+    ->ArgNames({"touch0_compact1_law2_all3_staged4_sum5", "tiles"})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5}, {1, 16}})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 
