@@ -493,31 +493,47 @@ TEST(ReaderLimits, SettingsRefuseNonAsciiCharactersOutsideStringsAndComments) {
   Settings s;
   s.loadToml(ok.string());
   EXPECT_EQ(s.text("init"), "/tmp/caf\u00e9.data");
-  // Wherever TOML lets a string begin, its non-ASCII characters pass the check (toml++ then
-  // judges the document; these keys are not chute's, so it refuses them as unknown settings).
+  // Wherever TOML lets a string begin, its non-ASCII characters pass the check, and toml++
+  // parses the document: chute then refuses it for its keys (not chute's) or its tables and
+  // arrays (not settings), which shows that the document itself was read.
   for (const char* text :
-       {"\"caf\u00e9\" = 1\n", "a.\"\u00e9\" = 1\n", "a = [\"\u00e9\", '\u00e9']\n",
-        "a = [\n  \"\u00e9\",\n]\n", "a = { b = \"\u00e9\", c = '\u00e9' }\n"}) {
+       {"\"caf\u00e9\" = 1\n", "a.\"\u00e9\" = 1\n", "a . \"\u00e9\" = 1\n", "[\"\u00e9\"]\n",
+        "[[ \"\u00e9\" ]]\n", "a = [\"\u00e9\", '\u00e9']\n",
+        "a = [ # a comment\n  \"\u00e9\",\n]\n", "a = { b = \"\u00e9\", c = '\u00e9' }\n",
+        "init = \"caf\u00e9\"\r\na = '\u00e9'\r\n", "a = \"\"\"x\"\"\"\nb = \"\u00e9\"\n"}) {
     const fs::path f = scratch("string-places.toml");
     test::writeText(f, text);
     try {
       Settings().loadToml(f.string());
       ADD_FAILURE() << "accepted " << text;
     } catch (const std::exception& e) {
-      EXPECT_EQ(std::string(e.what()).find("non-ASCII"), std::string::npos) << text << e.what();
+      const std::string what = e.what();
+      EXPECT_TRUE(what.find("unknown setting") != std::string::npos ||
+                  what.find("must be a number, a string or true/false") != std::string::npos)
+          << text << what;
     }
   }
   for (const auto& [name, text, line] :
        {std::tuple<std::string, std::string, int>{"after-value.toml", "n = 5\u00e9\n", 1},
         {"key.toml", "n = 5\n\u00e9 = 1\n", 2},
         {"multi-line.toml", "init = \"\"\"a\\\n  \u00e9\"\"\"\n", 2},
-        // a quote inside a bare value opens no string (the fuzzer's input, shortened)
-        {"quote-in-value.toml", "n = 5\ninit=+stead'tt\u0120b\n", 2}}) {
+        // a quote inside a bare value opens no string (the fuzzer's input, shortened), nor one
+        // after '.', '[', '{' or '=' inside it
+        {"quote-in-value.toml", "n = 5\ninit=+stead'tt\u0120b\n", 2},
+        {"after-dot.toml", "n = 1.'\u0120'\n", 1},
+        {"after-bracket.toml", "n = 5['\u0120'\n", 1},
+        {"after-brace.toml", "n = +{\"\u0120\"\n", 1},
+        {"after-equals.toml", "n = 5='\u0120'\n", 1},
+        {"in-array.toml", "a = [1, 2.'\u0120']\n", 1},
+        {"after-date.toml", "a = 1979-05-27 0.'\u0120'\n", 1}}) {
     const fs::path f = scratch(name);
     test::writeText(f, text);
     expectRefused([&] { Settings().loadToml(f.string()); },
                   {f.string() + ":" + std::to_string(line) + ":", "non-ASCII"});
   }
+  // The position named is the character's own (line 2, column 15).
+  const fs::path f = scratch("quote-in-value.toml");
+  expectRefused([&] { Settings().loadToml(f.string()); }, {f.string() + ":2:15:", "non-ASCII"});
 }
 
 // ---- row files ------------------------------------------------------------------------------

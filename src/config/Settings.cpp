@@ -262,14 +262,25 @@ double parseReal(const std::string& s, bool& ok) {
 // toml++ 3.3 reaches __builtin_unreachable() (undefined behaviour) when it tests some of them,
 // e.g. U+00A1 to U+0499, for whitespace: after a value, or after a backslash in a multi-line
 // string. So they are refused before the text is parsed. A quote opens a string only where TOML
-// lets one begin (a key at a line's start or after '.', a value after '=', '[', ',' or '{'):
-// toml++ reads a quote inside a bare token as part of the token, and tests the characters after
-// it for whitespace.
+// lets one begin (a key at a line's start or after '.', a value after '=', '[', ',' or '{'),
+// and never inside a bare value: toml++ reads a number, date or word after '=' up to a value
+// terminator (blank, line end, ',', ']', '}' or '#'), quotes and brackets included, and tests
+// what it reads for whitespace. (So a dotted key with a quoted non-ASCII part inside an inline
+// table, `a = { b.'é' = 2 }`, is refused too: chute's settings have no tables.)
 std::size_t nonAsciiOutsideStrings(std::string_view t) {
   enum class In { Toml, Comment, Basic, Literal, MultiBasic, MultiLiteral } in = In::Toml;
-  char last = '\n'; // the last character of the TOML text proper, blanks aside
+  char last = '\n';   // the last character of the TOML text proper, blanks aside
+  bool value = false; // after a key's '=', up to the end of its line or array
+  int arrays = 0;     // arrays open in a value
+  bool bare = false;  // inside a bare value (a number, date, boolean or a mistake)
   auto opensString = [&] {
-    return last == '\n' || last == '=' || last == '[' || last == ',' || last == '{' || last == '.';
+    return !bare && (last == '\n' || last == '=' || last == '[' || last == ',' || last == '{' ||
+                     last == '.');
+  };
+  auto lineEnds = [&] {
+    last = '\n';
+    if (arrays == 0)
+      value = false;
   };
   auto ascii = [&](std::size_t i) { return static_cast<unsigned char>(t[i]) < 0x80; };
   // A run of quotes at i: a multi-line string ends with 3 to 5 (one or two of them its own).
@@ -285,8 +296,16 @@ std::size_t nonAsciiOutsideStrings(std::string_view t) {
     case In::Toml:
       if (!ascii(i))
         return i;
+      if (bare) {
+        if (c != ' ' && c != '\t' && c != '\r' && c != '\n' && c != ',' && c != ']' && c != '}' &&
+            c != '#')
+          break;
+        bare = false;
+      }
       if (c == '#') {
         in = In::Comment;
+      } else if (c == '\n') {
+        lineEnds();
       } else if ((c == '"' || c == '\'') && opensString()) {
         const bool multi = quotes(i, c) >= 3;
         in = c == '"' ? (multi ? In::MultiBasic : In::Basic)
@@ -294,19 +313,30 @@ std::size_t nonAsciiOutsideStrings(std::string_view t) {
         if (multi)
           i += 2;
         last = c;
-      } else if (c != ' ' && c != '\t') {
+      } else if (c != ' ' && c != '\t' && c != '\r') {
+        if (c == '=')
+          value = true;
+        else if (c == '[' && value)
+          ++arrays;
+        else if (c == ']' && arrays > 0)
+          --arrays;
+        else if (value && c != ',' && c != '{' && c != '}' && c != '[' && c != ']')
+          bare = true;
         last = c;
       }
       break;
     case In::Comment:
       if (c == '\n') {
         in = In::Toml;
-        last = c;
+        lineEnds();
       }
       break;
     case In::Basic:
     case In::Literal:
-      if (c == '\n' || c == (in == In::Basic ? '"' : '\'')) {
+      if (c == '\n') {
+        in = In::Toml;
+        lineEnds();
+      } else if (c == (in == In::Basic ? '"' : '\'')) {
         in = In::Toml;
         last = c;
       } else if (in == In::Basic && c == '\\')
