@@ -48,17 +48,12 @@ void BM_StreamRead(benchmark::State& state) {
 #pragma omp parallel reduction(+ : total)
     {
       const IndexRange share = threadShare(n);
-      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-      std::ptrdiff_t k = share.begin;
-      for (; k + 4 <= share.end; k += 4) {
-        s0 += pb[k];
-        s1 += pb[k + 1];
-        s2 += pb[k + 2];
-        s3 += pb[k + 3];
-      }
-      for (; k < share.end; ++k)
-        s0 += pb[k];
-      total += (s0 + s1) + (s2 + s3);
+      double sum =
+          0.0; // a SIMD reduction: as many partial sums as lanes, so loads, not adds, bound it
+#pragma omp simd reduction(+ : sum)
+      for (std::ptrdiff_t k = share.begin; k < share.end; ++k)
+        sum += pb[k];
+      total += sum;
     }
     benchmark::DoNotOptimize(total);
   }
@@ -66,6 +61,7 @@ void BM_StreamRead(benchmark::State& state) {
 }
 } // namespace
 
-// 2^25 doubles (256 MiB an array) is far beyond any cache; 2^16 (512 KiB) stays in L2.
-BENCHMARK(BM_StreamTriad)->Arg(16)->Arg(25)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_StreamRead)->Arg(16)->Arg(25)->Unit(benchmark::kMillisecond)->UseRealTime();
+// 2^25 doubles (256 MiB an array) is far beyond any cache; 2^14 (128 KiB an array, 384 KiB for
+// the triad's three) stays in a 1 MiB L2.
+BENCHMARK(BM_StreamTriad)->Arg(14)->Arg(25)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StreamRead)->Arg(14)->Arg(25)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -260,10 +260,13 @@ void BM_KernelParts(benchmark::State& state) {
   markTouching(d, flag, 0, np);
   const std::ptrdiff_t count = compactTouching(d, flag, 0, np, active, position, 0);
 
-  // The law's inputs and history of every touching pair, in touching order.
-  std::vector<AlignedVector<double>> c(16, AlignedVector<double>(static_cast<std::size_t>(count)));
+  // The law's inputs and history of every touching pair, in touching order (only for the part
+  // that reads them: at N = 2.1 million they take half a gigabyte).
+  const bool staged = part == KernelPart::LawOnStagedInputs;
+  std::vector<AlignedVector<double>> c(
+      16, AlignedVector<double>(staged ? static_cast<std::size_t>(count) : 0));
   const ParticleStore& p = in.store;
-  for (std::ptrdiff_t m = 0; m < count; ++m) {
+  for (std::ptrdiff_t m = 0; staged && m < count; ++m) {
     const std::uint32_t k = active[m], a = list.i[k], b = list.j[k];
     const double v[16] = {
         in.box().wrapDx(p.x[a] - p.x[b]),
