@@ -499,8 +499,8 @@ TEST(ReaderLimits, SettingsRefuseNonAsciiCharactersOutsideStringsAndComments) {
   for (const char* text :
        {"\"caf\u00e9\" = 1\n", "a.\"\u00e9\" = 1\n", "a . \"\u00e9\" = 1\n", "[\"\u00e9\"]\n",
         "[[ \"\u00e9\" ]]\n", "a = [\"\u00e9\", '\u00e9']\n",
-        "a = [ # a comment\n  \"\u00e9\",\n]\n", "a = { b = \"\u00e9\", c = '\u00e9' }\n",
-        "init = \"caf\u00e9\"\r\na = '\u00e9'\r\n", "a = \"\"\"x\"\"\"\nb = \"\u00e9\"\n"}) {
+        "a = [ # a comment\n  \"\u00e9\",\n]\n", "init = \"caf\u00e9\"\r\na = '\u00e9'\r\n",
+        "a = \"\"\"x\"\"\"\nb = \"\u00e9\"\n"}) {
     const fs::path f = scratch("string-places.toml");
     test::writeText(f, text);
     try {
@@ -525,12 +525,23 @@ TEST(ReaderLimits, SettingsRefuseNonAsciiCharactersOutsideStringsAndComments) {
         {"after-brace.toml", "n = +{\"\u0120\"\n", 1},
         {"after-equals.toml", "n = 5='\u0120'\n", 1},
         {"in-array.toml", "a = [1, 2.'\u0120']\n", 1},
-        {"after-date.toml", "a = 1979-05-27 0.'\u0120'\n", 1}}) {
+        {"after-date.toml", "a = 1979-05-27 0.'\u0120'\n", 1},
+        // from an inline table on, anywhere (its keys and values are not told apart)
+        {"table-then-comment.toml", "x = {a=\"#\"}\u00e9\n", 1},
+        {"table-comma.toml", "x = {a=\",\", b=1\u00e9}\n", 1},
+        {"table-in-array.toml", "a = [{b=[1]},\n  1.'\u00e9']\n", 2},
+        {"table-string.toml", "a = { b = \"\u00e9\" }\n", 1}}) {
     const fs::path f = scratch(name);
     test::writeText(f, text);
     expectRefused([&] { Settings().loadToml(f.string()); },
                   {f.string() + ":" + std::to_string(line) + ":", "non-ASCII"});
   }
+  // A byte-order mark is no character of the document, as for toml++.
+  const fs::path bom = scratch("bom.toml");
+  test::writeText(bom, "\xEF\xBB\xBFn = 5\n");
+  Settings withBom;
+  withBom.loadToml(bom.string());
+  EXPECT_EQ(withBom.integer("n"), 5);
   // The position named is the character's own (line 2, column 15).
   const fs::path f = scratch("quote-in-value.toml");
   expectRefused([&] { Settings().loadToml(f.string()); }, {f.string() + ":2:15:", "non-ASCII"});

@@ -265,14 +265,17 @@ double parseReal(const std::string& s, bool& ok) {
 // lets one begin (a key at a line's start or after '.', a value after '=', '[', ',' or '{'),
 // and never inside a bare value: toml++ reads a number, date or word after '=' up to a value
 // terminator (blank, line end, ',', ']', '}' or '#'), quotes and brackets included, and tests
-// what it reads for whitespace. (So a dotted key with a quoted non-ASCII part inside an inline
-// table, `a = { b.'é' = 2 }`, is refused too: chute's settings have no tables.)
+// what it reads for whitespace. From the first inline table on ('{'), every non-ASCII byte is
+// refused, in strings too: telling an inline table's keys from its values needs a parser of its
+// own, and chute refuses a table as a setting anyway. A UTF-8 byte-order mark at the start is
+// skipped, as toml++ skips it.
 std::size_t nonAsciiOutsideStrings(std::string_view t) {
   enum class In { Toml, Comment, Basic, Literal, MultiBasic, MultiLiteral } in = In::Toml;
-  char last = '\n';   // the last character of the TOML text proper, blanks aside
-  bool value = false; // after a key's '=', up to the end of its line or array
-  int arrays = 0;     // arrays open in a value
-  bool bare = false;  // inside a bare value (a number, date, boolean or a mistake)
+  char last = '\n';    // the last character of the TOML text proper, blanks aside
+  bool value = false;  // after a key's '=', up to the end of its line or array
+  int arrays = 0;      // arrays open in a value
+  bool bare = false;   // inside a bare value (a number, date, boolean or a mistake)
+  bool tables = false; // an inline table has begun
   auto opensString = [&] {
     return !bare && (last == '\n' || last == '=' || last == '[' || last == ',' || last == '{' ||
                      last == '.');
@@ -290,8 +293,10 @@ std::size_t nonAsciiOutsideStrings(std::string_view t) {
       ++n;
     return n;
   };
-  for (std::size_t i = 0; i < t.size(); ++i) {
+  for (std::size_t i = t.starts_with("\xEF\xBB\xBF") ? 3 : 0; i < t.size(); ++i) {
     const char c = t[i];
+    if (tables && !ascii(i))
+      return i;
     switch (in) {
     case In::Toml:
       if (!ascii(i))
@@ -316,6 +321,8 @@ std::size_t nonAsciiOutsideStrings(std::string_view t) {
       } else if (c != ' ' && c != '\t' && c != '\r') {
         if (c == '=')
           value = true;
+        else if (c == '{')
+          tables = true;
         else if (c == '[' && value)
           ++arrays;
         else if (c == ']' && arrays > 0)
