@@ -23,6 +23,10 @@ std::string lammpsDeck(const SimulationParams& p, const DeckOptions& o) {
   add("dimension 3");
   add("boundary p p fm");
   add("newton off");
+  // Split the ranks over x and y only: the pile is dense at the bed and dilute at the top, so
+  // LAMMPS's default cut across the tallest side (z) leaves one rank most of the pairs (2 ranks
+  // on the N = 8000 flow at 24 deg: 9% slower soft, 2x slower at k_n = 2e7).
+  add("processors * * 1");
   add("comm_modify vel yes");
   add(fmt::format("read_data {}", o.dataFile));
   add("group mobile type 1");
