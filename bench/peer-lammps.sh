@@ -2,9 +2,14 @@
 # Side-by-side throughput of chute and LAMMPS (pair gran/hertz/history) on the paper's N = 8000
 # chute flowing at 24 degrees, from the same exported state, same skin and rebuild rule, run
 # alternately in one invocation. Prints particle-steps per second and the ratios.
-# Usage: bench/peer-lammps.sh [CHUTE_BINARY[,CHUTE_BINARY...]] [STEPS] [ROUNDS]
+# Usage: bench/peer-lammps.sh [CHUTE_BINARY[,CHUTE_BINARY...]] [STEPS] [ROUNDS] [soft|stiff]
 # With several binaries (e.g. build/chute,build-portable/chute) each is run in every round, in
-# turn with LAMMPS, and gets a column and a ratio of its own.
+# turn with LAMMPS, and gets a column and a ratio of its own. `stiff` runs the paper's stiff
+# point instead (k_n = 2e7, k_t = 2/7 k_n, dt = 1e-5, the sweep's stiff_kn), from the same
+# flowing state after 15 tau at the stiff settings: the soft overlaps throw the pile up when the
+# stiffness jumps, and it takes about that long to fall back into a dense flow (phi 0.58; about 4
+# minutes on 2 cores). PEER_INIT=FILE.data starts from a state made before instead.
+# PEER_SET="KEY=VALUE ..." passes more chute settings (e.g. skin=0.05), which the deck follows.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 IFS=, read -r -a bins <<< "${1:-build/chute}"
@@ -12,12 +17,29 @@ for k in "${!bins[@]}"; do bins[$k]=$(realpath "${bins[$k]}"); done
 bin=${bins[0]}
 steps=${2:-2000}
 rounds=${3:-2}
+state=${4:-soft}
+case $state in
+  soft) law=(--set kn=2e5 --set dt=1e-4) dt=1e-4 settle=0.05 ;;
+  stiff) law=(--set kn=2e7 --set dt=1e-5) dt=1e-5 settle=15 ;;
+  *) echo "peer-lammps: the 4th argument is soft or stiff, not '$state'"; exit 2 ;;
+esac
+# PEER_SET="KEY=VALUE ..." adds chute settings (e.g. skin=0.05) to the state, the deck and the runs.
+for kv in ${PEER_SET:-}; do law+=(--set "$kv"); done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 command -v lmp > /dev/null || { echo "peer-lammps: lmp not found (Debian package lammps)"; exit 1; }
 
-echo "peer-lammps: preparing the flowing state (8 tau at 24 degrees, N = 8000)"
-OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set time=8 --set dump_every=0 --out "$work/state" > /dev/null
+if [ -n "${PEER_INIT:-}" ]; then
+  init=$(realpath "$PEER_INIT") settle=0.01
+  echo "peer-lammps: starting from $init ($state)"
+else
+  echo "peer-lammps: preparing the flowing state (8 tau at 24 degrees, N = 8000, then $settle tau $state)"
+  OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set time=8 --set dump_every=0 --out "$work/soft" > /dev/null
+  init=$work/soft/final.data
+fi
+# The state both codes start from, and the deck chute writes for it, at the chosen stiffness.
+OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set init="$init" "${law[@]}" \
+  --set time="$settle" --set dump_every=0 --out "$work/state" > /dev/null
 atoms=$(grep -cE '^[0-9]+ [12] ' "$work/state/final.data")
 # The deck chute wrote, with the step count of this benchmark and quiet thermo.
 sed -e "s/^run .*/run $steps/" -e "s/^thermo [0-9]*/thermo $steps/" "$work/state/in.lammps" > "$work/state/bench.in"
@@ -29,8 +51,8 @@ lammps_rate() { # ranks
 }
 chute_rate() { # binary
   rm -rf "$work/c"
-  OMP_NUM_THREADS=2 "$1" run --quiet --no-plots --set init="$work/state/final.data" \
-    --set time="$(awk -v s="$steps" 'BEGIN { print s * 1e-4 }')" --set dump_every=0 \
+  OMP_NUM_THREADS=2 "$1" run --quiet --no-plots --set init="$work/state/final.data" "${law[@]}" \
+    --set time="$(awk -v s="$steps" -v dt="$dt" 'BEGIN { print s * dt }')" --set dump_every=0 \
     --set thermo_every=1 --out "$work/c" > /dev/null
   /usr/bin/python3 -c "import json,sys; print(round(json.load(open(sys.argv[1]))['particle_steps_per_second']))" "$work/c/summary.json"
 }
@@ -54,4 +76,4 @@ for r in $(seq 1 "$rounds"); do
   done
   echo "$line"
 done
-echo "(particle-steps per second, $atoms spheres incl. bed, $steps steps per run, $(nproc) cores)"
+echo "(particle-steps per second, $atoms spheres incl. bed, $steps steps per run, $state, $(nproc) cores)"
