@@ -7,7 +7,7 @@
 # turn with LAMMPS, and gets a column and a ratio of its own. `stiff` runs the paper's stiff
 # point instead (k_n = 2e7, k_t = 2/7 k_n, dt = 1e-5, the sweep's stiff_kn), from the same
 # flowing state after 15 tau at the stiff settings: the soft overlaps throw the pile up when the
-# stiffness jumps, and it takes about that long to fall back into a dense flow (phi 0.58; about 4
+# stiffness jumps, and it takes about that long to fall back into a dense flow (phi 0.58; about 5
 # minutes on 2 cores). PEER_INIT=FILE.data starts from a state made before instead.
 # PEER_SET="KEY=VALUE ..." passes more chute settings (e.g. skin=0.05), which the deck follows.
 set -euo pipefail
@@ -23,7 +23,6 @@ case $state in
   stiff) law=(--set kn=2e7 --set dt=1e-5) dt=1e-5 settle=15 ;;
   *) echo "peer-lammps: the 4th argument is soft or stiff, not '$state'"; exit 2 ;;
 esac
-# PEER_SET="KEY=VALUE ..." adds chute settings (e.g. skin=0.05) to the state, the deck and the runs.
 for kv in ${PEER_SET:-}; do law+=(--set "$kv"); done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
