@@ -61,8 +61,8 @@ void BM_StreamRead(benchmark::State& state) {
   }
   state.SetBytesProcessed(state.iterations() * n * 8);
 }
-// One core's clock: a chain of dependent integer adds, one cycle each on every x86-64 core.
-// Counter: cycles per ns (GHz).
+// One core's clock: a chain of dependent integer adds, one cycle each on the AMD cores measured
+// (Zen 5). Counter: adds, so cycles, per ns (GHz), over CPU time.
 void BM_ClockFromAddChain(benchmark::State& state) {
 #if defined(__x86_64__)
   constexpr std::int64_t kChain = 1 << 20;
@@ -74,8 +74,8 @@ void BM_ClockFromAddChain(benchmark::State& state) {
                    : "+r"(x));
     benchmark::DoNotOptimize(x);
   }
-  state.counters["GHz"] = benchmark::Counter(static_cast<double>(state.iterations()) * kChain,
-                                             benchmark::Counter::kIsRate);
+  state.counters["GHz"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * kChain * 1e-9, benchmark::Counter::kIsRate);
 #else
   state.SkipWithError("x86-64 only");
 #endif
@@ -93,7 +93,10 @@ void BM_VectorOpThroughput(benchmark::State& state) {
   for (int c = 0; c < kChains; ++c)
     v[c] = Vec4{1.0 + c * 1e-3, 1.1, 1.2, 1.3};
   // Operands that keep every value near 1 and never denormal: x * (1 - 1e-9), x + 1e-9,
-  // sqrt(x) (a fixed point at 1), 1.000000001 / x (alternates near 1).
+  // sqrt(x + 1) (which settles at the golden ratio, a full mantissa, where sqrt(x) would settle
+  // at exactly 1, an operand a divider may finish early), 1.000000001 / x (alternates near 1).
+  // Clang keeps the sqrt chains in memory, a load and a store around each square root; with 12
+  // chains the square roots' throughput still bounds them, not that latency.
   Vec4 k = op == 0   ? Vec4{1 - 1e-9, 1 - 1e-9, 1 - 1e-9, 1 - 1e-9}
            : op == 1 ? Vec4{1e-9, 1e-9, 1e-9, 1e-9}
                      : Vec4{1.000000001, 1.000000001, 1.000000001, 1.000000001};
@@ -108,8 +111,8 @@ void BM_VectorOpThroughput(benchmark::State& state) {
           v[c] = v[c] + k;
       else if (op == 2)
         for (int c = 0; c < kChains; ++c)
-          v[c] =
-              Vec4{std::sqrt(v[c][0]), std::sqrt(v[c][1]), std::sqrt(v[c][2]), std::sqrt(v[c][3])};
+          v[c] = Vec4{std::sqrt(v[c][0] + 1.0), std::sqrt(v[c][1] + 1.0), std::sqrt(v[c][2] + 1.0),
+                      std::sqrt(v[c][3] + 1.0)};
       else
         for (int c = 0; c < kChains; ++c)
           v[c] = k / v[c];

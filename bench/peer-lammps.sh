@@ -8,9 +8,11 @@
 # point instead (k_n = 2e7, k_t = 2/7 k_n, dt = 1e-5, the sweep's stiff_kn), from the same
 # flowing state after 15 tau at the stiff settings: the soft overlaps throw the pile up when the
 # stiffness jumps, and it takes about that long to fall back into a dense flow (phi 0.58; about 5
-# minutes on 2 cores). PEER_INIT=FILE.data starts from a state made before instead.
+# minutes on 2 cores). PEER_INIT=FILE.data starts from a state made before instead, which must
+# already be at the chosen stiffness (it gets only 0.01 tau more).
 # PEER_SET="KEY=VALUE ..." passes more chute settings (e.g. skin=0.05), which the deck follows.
 set -euo pipefail
+init=${PEER_INIT:+$(realpath "$PEER_INIT")} # before the cd: a path relative to the caller
 cd "$(dirname "$0")/.."
 IFS=, read -r -a bins <<< "${1:-build/chute}"
 for k in "${!bins[@]}"; do bins[$k]=$(realpath "${bins[$k]}"); done
@@ -18,18 +20,21 @@ bin=${bins[0]}
 steps=${2:-2000}
 rounds=${3:-2}
 state=${4:-soft}
+# The settings of the state, the deck and the runs. Soft, too, gets a short run at them, so that
+# the deck chute writes carries PEER_SET.
 case $state in
-  soft) law=(--set kn=2e5 --set dt=1e-4) dt=1e-4 settle=0.05 ;;
-  stiff) law=(--set kn=2e7 --set dt=1e-5) dt=1e-5 settle=15 ;;
-  *) echo "peer-lammps: the 4th argument is soft or stiff, not '$state'"; exit 2 ;;
+  soft) settings=(--set kn=2e5 --set dt=1e-4) dt=1e-4 settle=0.05 ;;
+  stiff) settings=(--set kn=2e7 --set dt=1e-5) dt=1e-5 settle=15 ;;
+  *) echo "peer-lammps: the 4th argument is soft or stiff, not '$state'" >&2; exit 2 ;;
 esac
-for kv in ${PEER_SET:-}; do law+=(--set "$kv"); done
+read -r -a extra <<< "${PEER_SET:-}"
+for kv in ${extra[@]+"${extra[@]}"}; do settings+=(--set "$kv"); done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 command -v lmp > /dev/null || { echo "peer-lammps: lmp not found (Debian package lammps)"; exit 1; }
 
-if [ -n "${PEER_INIT:-}" ]; then
-  init=$(realpath "$PEER_INIT") settle=0.01
+if [ -n "$init" ]; then
+  settle=0.01
   echo "peer-lammps: starting from $init ($state)"
 else
   echo "peer-lammps: preparing the flowing state (8 tau at 24 degrees, N = 8000, then $settle tau $state)"
@@ -37,7 +42,7 @@ else
   init=$work/soft/final.data
 fi
 # The state both codes start from, and the deck chute writes for it, at the chosen stiffness.
-OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set init="$init" "${law[@]}" \
+OMP_NUM_THREADS=2 "$bin" run --quiet --no-plots --set init="$init" "${settings[@]}" \
   --set time="$settle" --set dump_every=0 --out "$work/state" > /dev/null
 atoms=$(grep -cE '^[0-9]+ [12] ' "$work/state/final.data")
 # The deck chute wrote, with the step count of this benchmark and quiet thermo.
@@ -50,7 +55,7 @@ lammps_rate() { # ranks
 }
 chute_rate() { # binary
   rm -rf "$work/c"
-  OMP_NUM_THREADS=2 "$1" run --quiet --no-plots --set init="$work/state/final.data" "${law[@]}" \
+  OMP_NUM_THREADS=2 "$1" run --quiet --no-plots --set init="$work/state/final.data" "${settings[@]}" \
     --set time="$(awk -v s="$steps" -v dt="$dt" 'BEGIN { print s * dt }')" --set dump_every=0 \
     --set thermo_every=1 --out "$work/c" > /dev/null
   /usr/bin/python3 -c "import json,sys; print(round(json.load(open(sys.argv[1]))['particle_steps_per_second']))" "$work/c/summary.json"
