@@ -2,11 +2,13 @@
 // chi^2 tables, and series with a transient of known length.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <numbers>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -164,6 +166,73 @@ TEST(TimeSeriesStatistics, MeanWithErrorCoversTheTrueMean) {
   std::cout << "[ mean with error ] AR(1) rho 0.6, N 2000: 2-error coverage "
             << covered / double(draws) << "\n";
   EXPECT_GE(covered, 0.92 * draws);
+}
+
+TEST(TimeSeriesStatistics, HorizonMeanErrorByHand) {
+  // x = 1, 2, 3, 4, 5, deviations -2 .. 2, variance (over N) 2. The lag-t covariance over its
+  // N - t pairs: 4/4, -1/3, -4/2, so C = 1/2, -1/6, -1; the first three lags are summed whatever
+  // their sign (lag 4 would rest on one pair). g = 1 + 2 (1/2 4/5 - 1/6 3/5 - 2/5) = 0.8, taken
+  // as 1; the horizon-2 g = 1 + 2 (1/2)(1/2) = 1.5; sum (x - 3)^2 = 10 over N - g = 4.
+  const std::vector<double> x = {1, 2, 3, 4, 5};
+  EXPECT_NEAR(horizonMeanError(x, 2), std::sqrt(10.0 / 4 * 1.5 / 2), 1e-12);
+  EXPECT_TRUE(std::isnan(horizonMeanError(x, 0)));
+  EXPECT_TRUE(std::isnan(horizonMeanError(x, 6)));
+  EXPECT_TRUE(std::isnan(horizonMeanError(std::vector<double>{1}, 1)));
+}
+
+// The flow's case: configurations of fast AR(1) noise plus a slow wander (AR(1) with a
+// correlation time of 250 configurations, a quarter of the window, as a flowing pile's KE near
+// the angle of repose: docs/protocol.md), a steady stretch of 40 blocks of 50 before a window of
+// 1000. The exact variance of the window's mean is the sum of the two AR(1)'s.
+TEST(TimeSeriesStatistics, TheSteadyStretchResolvesASlowWanderTheWindowCannot) {
+  struct Case {
+    double rhoSlow, sdSlow;
+    std::size_t before;
+    double minCoverage, minRatio;
+  };
+  const std::size_t perBlock = 50, window = 1000;
+  for (const Case c : {Case{0.996, 0.5, 40, 0.88, 0.75}, Case{0.996, 0.5, 80, 0.88, 0.8},
+                       Case{0.99, 0.5, 40, 0.9, 0.85}, Case{0.0, 0.0, 40, 0.92, 0.85}}) {
+    Normal normal(7731);
+    const double exact =
+        std::sqrt(ar1MeanVariance(0.95, 1.0, window) +
+                  (c.sdSlow > 0 ? ar1MeanVariance(c.rhoSlow, c.sdSlow, window) : 0.0));
+    const int draws = 1000;
+    int covered = 0, coveredOwn = 0;
+    std::vector<double> ratios, ratiosOwn;
+    for (int d = 0; d < draws; ++d) {
+      const std::size_t n = c.before * perBlock + window;
+      std::vector<double> x = ar1(normal, n, 0.95, 1.0, 5.0);
+      if (c.sdSlow > 0) {
+        const std::vector<double> slow = ar1(normal, n, c.rhoSlow, c.sdSlow);
+        for (std::size_t i = 0; i < n; ++i)
+          x[i] += slow[i];
+      }
+      std::vector<double> blocks(c.before);
+      for (std::size_t b = 0; b < c.before; ++b) {
+        for (std::size_t k = 0; k < perBlock; ++k)
+          blocks[b] += x[b * perBlock + k] / perBlock;
+      }
+      const std::span<const double> w(x.data() + c.before * perBlock, window);
+      const MeanWithError m = windowMeanWithError(w, blocks, perBlock);
+      const MeanWithError own = meanWithError(w);
+      EXPECT_GE(m.error, own.error);
+      covered += std::fabs(m.mean - 5.0) < 2 * m.error;
+      coveredOwn += std::fabs(own.mean - 5.0) < 2 * own.error;
+      ratios.push_back(m.error / exact);
+      ratiosOwn.push_back(own.error / exact);
+    }
+    std::nth_element(ratios.begin(), ratios.begin() + draws / 2, ratios.end());
+    std::nth_element(ratiosOwn.begin(), ratiosOwn.begin() + draws / 2, ratiosOwn.end());
+    const double median = ratios[draws / 2], medianOwn = ratiosOwn[draws / 2];
+    std::cout << "[ window error ] slow rho " << c.rhoSlow << " sd " << c.sdSlow << ", " << c.before
+              << " blocks before: 2-error coverage " << covered / double(draws)
+              << " (the window alone " << coveredOwn / double(draws) << "), median error / exact "
+              << median << " (" << medianOwn << ")\n";
+    EXPECT_GE(covered, c.minCoverage * draws);
+    EXPECT_GT(median, c.minRatio);
+    EXPECT_LT(median, 1.25);
+  }
 }
 
 TEST(TimeSeriesStatistics, MserOfAHandSeries) {

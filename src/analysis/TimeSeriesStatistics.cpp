@@ -196,6 +196,21 @@ BlockingResult blockingError(std::span<const double> x, BlockingRule rule, std::
   return r;
 }
 
+double horizonMeanError(std::span<const double> x, std::size_t horizon, InefficiencyOptions o) {
+  const std::size_t n = x.size();
+  if (n < 2 || horizon == 0 || horizon > n)
+    return std::numeric_limits<double>::quiet_NaN();
+  o.horizon = horizon;
+  const Inefficiency ineff = statisticalInefficiency(x, o);
+  const double m = meanOf(x);
+  double ss = 0;
+  for (double v : x)
+    ss += (v - m) * (v - m);
+  // At least one degree of freedom: a g near N leaves the variance barely determined.
+  const double dof = std::max(1.0, static_cast<double>(n) - ineff.g);
+  return std::sqrt(ss / dof * ineff.gHorizon / static_cast<double>(horizon));
+}
+
 MeanWithError meanWithError(std::span<const double> x, const InefficiencyOptions& o) {
   MeanWithError r;
   const std::size_t n = x.size();
@@ -211,6 +226,37 @@ MeanWithError meanWithError(std::span<const double> x, const InefficiencyOptions
   r.g = statisticalInefficiency(x, o).g;
   r.error = std::sqrt(ss / static_cast<double>(n - 1) * r.g / static_cast<double>(n));
   r.effectiveSamples = static_cast<double>(n) / r.g;
+  return r;
+}
+
+MeanWithError windowMeanWithError(std::span<const double> window, std::span<const double> before,
+                                  std::size_t perBlock, const InefficiencyOptions& o) {
+  MeanWithError r = meanWithError(window, o);
+  const std::size_t blocks = perBlock > 0 ? window.size() / perBlock : 0;
+  if (blocks == 0)
+    return r;
+  std::vector<double> stretch(before.begin(), before.end());
+  // The last whole blocks: the stretch's blocks end where the window begins, a short first
+  // block would not be one of them.
+  const std::size_t skip = window.size() - blocks * perBlock;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    double sum = 0;
+    for (std::size_t k = 0; k < perBlock; ++k)
+      sum += window[skip + b * perBlock + k];
+    stretch.push_back(sum / static_cast<double>(perBlock));
+  }
+  const double wide = horizonMeanError(stretch, blocks, o);
+  if (wide > r.error) {
+    r.error = wide;
+    // The g that gives this error from the window's own variance.
+    double ss = 0;
+    for (double v : window)
+      ss += (v - r.mean) * (v - r.mean);
+    const double n = static_cast<double>(window.size());
+    if (ss > 0)
+      r.g = wide * wide * n * (n - 1) / ss;
+    r.effectiveSamples = n / r.g;
+  }
   return r;
 }
 

@@ -97,6 +97,21 @@ struct MeanWithError {
 // error for fewer than two samples.
 MeanWithError meanWithError(std::span<const double> x, const InefficiencyOptions& o = {});
 
+// The standard error of a mean of `horizon` consecutive samples of the stationary series x, with
+// the variance and correlation estimated from all of x: sqrt(s^2 gHorizon / horizon). A stretch
+// longer than the mean resolves correlations that the mean's own samples cannot (the slow
+// wander of a flow's KE). s^2 = sum (x - mean)^2 / (N - g): the sum about the series' own mean
+// falls short of N var(x) by var(x) g. NaN for fewer than two samples, or horizon 0 or > N.
+double horizonMeanError(std::span<const double> x, std::size_t horizon, InefficiencyOptions o = {});
+
+// The mean of an average's window and its error: the larger of the window's own
+// (meanWithError) and horizonMeanError of a mean of the window's length over the steady stretch
+// before it (`before`, block means of perBlock samples each) followed by the window in blocks
+// of perBlock (its last whole blocks). A flowing pile's KE wanders on times that a 200 tau
+// window cannot resolve: its own C(t) falls into its noise first (docs/protocol.md, Averages).
+MeanWithError windowMeanWithError(std::span<const double> window, std::span<const double> before,
+                                  std::size_t perBlock, const InefficiencyOptions& o = {});
+
 // MSER (White, Simulation 69, 323 (1997)): the truncation d that minimises
 // MSER(d) = sum_{i >= d} (x_i - mean_d)^2 / (N - d)^2, the squared standard error of the
 // remaining mean were its samples independent: dropping the transient lowers the spread faster

@@ -157,9 +157,11 @@ void writeSweepTable(const std::string& runDir, const std::vector<SweepRow>& row
          "rattlers, n_c at zeta >= 1 - 1e-6, s_c = (3 - n_c) z_c / 2); kn (m g/d) marks the "
          "stiff point (paper Fig. 4 *), the last row when there is one; ke_drift (relative) and "
          "phi_drift are the changes across the averaging window by the line fitted through its "
-         "configurations; errors are correlation-aware standard errors: of KE and phi "
-         "sqrt(s^2 g / N) over the window's N configurations, g the statistical inefficiency "
-         "(integrated autocorrelation, pymbar's estimator), of z_c, n_c and s_c by blocking "
+         "configurations; errors are correlation-aware standard errors: of KE and phi the "
+         "larger of sqrt(s^2 g / N) over the window's N configurations and that of a mean of "
+         "the window's length over the whole steady stretch in blocks of steady_block, g the "
+         "statistical inefficiency (integrated autocorrelation, pymbar's estimator), of z_c, "
+         "n_c and s_c by blocking "
          "(Flyvbjerg & Petersen 1989, block length by the rule of Lee et al. 2011)\n";
     o << "theta,state,t_wait,ke,ke_err,phi,phi_err,configurations,z_c,z_c_err,n_c,n_c_err,s_c,"
          "s_c_err,kn,ke_drift,phi_drift\n";

@@ -1,7 +1,9 @@
 // The tilt-down state machine; every decision is a test on measured KE and phi.
 #include "protocol/TiltProtocol.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <span>
 #include <utility>
@@ -16,9 +18,7 @@ namespace chute {
 
 namespace {
 // Mean and correlation-aware standard error of a series of configurations: sqrt(s^2 g / N), g
-// the statistical inefficiency (pymbar's estimator). The KE of a flowing pile stays correlated
-// for tens of tau, longer than the blocks of a blocking analysis with enough blocks can resolve
-// in a 200 tau window (docs/protocol.md, Averages).
+// the statistical inefficiency (pymbar's estimator): a static pile's few configurations.
 Estimate seriesMean(const std::vector<double>& v) {
   const MeanWithError m = meanWithError(v);
   return {.value = m.mean, .error = m.error};
@@ -306,21 +306,33 @@ bool TiltProtocol::sampleAverage(Simulation& sim, ProtocolHost& host, std::size_
 }
 
 AngleResult TiltProtocol::averageRow(std::size_t samples) const {
-  const Estimate k = seriesMean(averageKe_), f = seriesMean(averagePhi_);
+  // Where the steady stretch starts: the correlated test's end of the transient, or the blocks
+  // the trend test fitted.
+  const std::size_t start =
+      p_.steadyTest == SteadyTest::Correlated
+          ? judgeSteadyFlow(series_.keMeans(), series_.phiMeans(), p_.steadyFlowTest()).transientEnd
+          : series_.blocks() - std::min(series_.blocks(), series_.verdict().window);
+  const auto perBlock =
+      static_cast<std::size_t>(std::max<std::int64_t>(1, std::llround(p_.block / p_.sampleEvery)));
+  const auto since = [&](const std::vector<double>& blocks) {
+    return std::span<const double>(blocks).subspan(std::min(start, blocks.size()));
+  };
+  const MeanWithError k = windowMeanWithError(averageKe_, since(series_.keMeans()), perBlock);
+  const MeanWithError f = windowMeanWithError(averagePhi_, since(series_.phiMeans()), perBlock);
   AngleResult row{.thetaDeg = theta_,
                   .state = AngleState::Flowing,
                   .tSteady = waited_,
-                  .ke = k.value,
+                  .ke = k.mean,
                   .keErr = k.error,
-                  .phi = f.value,
+                  .phi = f.mean,
                   .phiErr = f.error,
                   .configurations = static_cast<int>(samples)};
   // Over the window's length, as the stationarity test projects its drift; one sample has no
   // trend to report.
   if (samples >= 2) {
     const double across = static_cast<double>(samples);
-    if (k.value > 0)
-      row.keDrift = fitTrend(averageKe_).slope * across / k.value;
+    if (k.mean > 0)
+      row.keDrift = fitTrend(averageKe_).slope * across / k.mean;
     row.phiDrift = fitTrend(averagePhi_).slope * across;
   }
   return row;
