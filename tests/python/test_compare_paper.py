@@ -103,7 +103,7 @@ def test_a_sweep_with_the_papers_trends_agrees_row_by_row(command, run):
     assert row_of(out, "static φ at θ = 0") == (
         "| static φ at θ = 0 | 0.599 ± 0.005 | 0.5950 ± 0.0010 | yes |")
     # As theta falls from 21 to 20: phi 0.57 -> 0.58 rises, bulk KE 19.5 -> 9.5 falls, z_c 3.0 ->
-    # 3.5 rises and stays under 4.
+    # 3.5 rises and stays under the piles' at rest, 4.6 and 4.7.
     assert row_of(out, "flowing φ as θ falls") == (
         "| flowing φ as θ falls | rises | 0.5700, 0.5800 (θ = 21, 20) | yes |")
     assert "| 19.500, 9.500 (bulk) | yes |" in row_of(out, "flowing KE as θ falls")
@@ -112,6 +112,19 @@ def test_a_sweep_with_the_papers_trends_agrees_row_by_row(command, run):
     assert "| 6.900, 7.000 | yes" in row_of(out, "s_c at rest")
     # The stiff point's z_c 3.2 is below 3.5, but its s_c 5.0 is above the soft 4.9.
     assert "| no |" in row_of(out, "k_n = 2e+07 at 20° (Fig. 4 *)")
+
+
+def test_a_flowing_z_c_above_4_agrees_while_below_the_piles_at_rest(command, run, write):
+    # 20 degrees at z_c 4.1: above the static isostatic 4, as the 20 degree run measured, yet
+    # below the stopped pile's 4.6 and the static one's 4.7, and rising from 3.0: "yes".
+    rows = list(BASE_ROWS)
+    rows[1] = rows[1].replace(",3.5,0.1,", ",4.1,0.1,")
+    write(run / "sweep.csv", sweep_csv(HEADER, rows))
+    assert "| 3.000, 4.100 | yes |" in row_of(compare(command, run), "flowing z_c")
+    # At 4.65 it is above the stopped pile's 4.6: no jump at theta_r, "no".
+    rows[1] = rows[1].replace(",4.1,0.1,", ",4.65,0.1,")
+    write(run / "sweep.csv", sweep_csv(HEADER, rows))
+    assert "| 3.000, 4.650 | no |" in row_of(compare(command, run), "flowing z_c")
 
 
 def test_stepping_time_sums_every_thermo_table(command, run):

@@ -175,7 +175,10 @@ def flowing_rows(sweep):
         ("flowing KE as θ falls", "falls",
          fmt(kes, 3) + (" (bulk)" if all(k[2] for k in bulk) else " (all spheres)"),
          yes(falling(kes))),
-        ("flowing z_c", "< 4, rising as θ falls", fmt(zcs), yes(max(zcs) < 4 and rising(zcs))),
+        # The paper's text gives 4 as the isostatic z_c of a static pile, not a bound on flows:
+        # z_c rises as θ falls (Fig. 4) and jumps at θ_r, so every flow's lies below the rest's.
+        ("flowing z_c", "rising as θ falls, below z_c at rest", fmt(zcs),
+         yes(rising(zcs) and all(max(zcs) < r["z_c"] for r in sweep.rest))),
         ("flowing s_c", "< 6, rising as θ falls", fmt(scs), yes(max(scs) < 6 and rising(scs))),
         ("flowing n_c", "finite, falling as θ falls", fmt(ncs),
          yes(min(ncs) > 0 and falling(ncs))),
