@@ -96,7 +96,7 @@ TEST(Checkpoint, AnOlderCheckpointKeepsTheCellOrderBedDampingAndStationarityFitI
   EXPECT_EQ(fresh.text("cell_order"), "rows") << "row order is the default of a new run";
   EXPECT_EQ(fresh.text("bed_damping_mass"), "half") << "the paper's m/2 is the default";
   EXPECT_EQ(fresh.integer("steady_max_blocks"), 0) << "widening is opt-in";
-  EXPECT_EQ(fresh.text("steady_test"), "trend") << "the correlated test is opt-in";
+  EXPECT_EQ(fresh.text("steady_test"), "correlated") << "the correlated test is the default";
   EXPECT_EQ(RunConfig::from(fresh).sim.contact.bedInvMass, 1.0 / kMass);
 }
 

@@ -68,7 +68,7 @@ TEST(StationarityReplay, FormsTheProtocolsBlockMeansAndJudgesEachAngle) {
   ASSERT_EQ(angles[0].keMeans.size(), 50u);
   for (std::size_t b = 1; b <= 50; ++b)
     EXPECT_NEAR(angles[0].keMeans[b - 1], static_cast<double>(b) - 0.4, 1e-9) << "block " << b;
-  EXPECT_EQ(angles[0].protocolPass, 0u) << "a ramp never passes";
+  EXPECT_EQ(angles[0].trendPass, 0u) << "a ramp never passes";
   EXPECT_EQ(angles[0].steadyPass, 0u);
   EXPECT_NE(angles[0].why.find("KE trend +"), std::string::npos) << angles[0].why;
   // 22 deg: 55 blocks of mean 0.5 (+-0.005 alternating by sample, 5 samples a block).
@@ -77,7 +77,7 @@ TEST(StationarityReplay, FormsTheProtocolsBlockMeansAndJudgesEachAngle) {
     EXPECT_NEAR(m, 0.5, 0.0011);
   EXPECT_GE(angles[1].steadyPass, 40u) << "at least 40 blocks after the transient";
   EXPECT_LE(angles[1].steadyPass, 55u) << "a flow without trend passes";
-  EXPECT_GT(angles[1].protocolPass, 0u);
+  EXPECT_GT(angles[1].trendPass, 0u);
 }
 
 TEST(StationarityReplay, TheCommandPrintsALineAnAngleAndRefusesBadTables) {
@@ -86,7 +86,7 @@ TEST(StationarityReplay, TheCommandPrintsALineAnAngleAndRefusesBadTables) {
   const auto r = runChute("stationarity " + dir.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
-  EXPECT_EQ(r.out.rfind("24 deg: 50 blocks of 1 tau; the protocol's test passes: never; the "
+  EXPECT_EQ(r.out.rfind("24 deg: 50 blocks of 1 tau; the trend test passes: never; the "
                         "correlation-aware test passes: never; ",
                         0),
             0u)

@@ -245,6 +245,9 @@ TiltProtocolParams quickParams() {
   p.restKE = 1e-6;
   p.staticConfigs = 2;
   p.staticSpacing = 0.5;
+  // The trend test: a fit over a few blocks, where the correlated test asks for 40 after the
+  // transient (the quick sweep's choice too).
+  p.steadyTest = SteadyTest::Trend;
   return p;
 }
 } // namespace

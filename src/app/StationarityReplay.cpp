@@ -109,12 +109,12 @@ std::vector<ReplayedAngle> replayStationarity(const std::string& thermoPath,
           samples = 0;
         }
       }
-      StationarityTest protocolTest(p.stationarityTest());
+      StationarityTest trendTest(p.stationarityTest());
       const SteadyFlowParams sp = p.steadyFlowTest();
       for (std::size_t n = 1; n <= a.keMeans.size(); ++n) {
-        protocolTest.add(a.keMeans[n - 1], a.phiMeans[n - 1]);
-        if (!a.protocolPass && protocolTest.verdict().steady)
-          a.protocolPass = n;
+        trendTest.add(a.keMeans[n - 1], a.phiMeans[n - 1]);
+        if (!a.trendPass && trendTest.verdict().steady)
+          a.trendPass = n;
         if (!a.steadyPass) {
           const SteadyFlowVerdict v =
               judgeSteadyFlow(std::span(a.keMeans).first(n), std::span(a.phiMeans).first(n), sp);
@@ -152,10 +152,10 @@ int stationarityCommand(const std::string& runDir, std::ostream& out) {
                   : std::string("never");
   };
   for (const ReplayedAngle& a : angles)
-    out << fmt::format("{:g} deg: {} blocks of {:g} tau; the protocol's test passes: {}; the "
+    out << fmt::format("{:g} deg: {} blocks of {:g} tau; the trend test passes: {}; the "
                        "correlation-aware test passes: {}; {}\n",
-                       a.thetaDeg, a.keMeans.size(), p.block, when(a.protocolPass),
-                       when(a.steadyPass), a.why);
+                       a.thetaDeg, a.keMeans.size(), p.block, when(a.trendPass), when(a.steadyPass),
+                       a.why);
   return 0;
 }
 

@@ -1,5 +1,5 @@
 // `chute stationarity RUN_DIR`: the stationarity tests replayed over a recorded thermo.csv, to
-// say for each angle when the protocol's test and the correlation-aware one (SteadyFlowTest)
+// say for each angle when the trend test (StationarityTest) and the correlated one (SteadyFlowTest)
 // pass, and why not before.
 #pragma once
 
@@ -19,9 +19,9 @@ namespace chute {
 struct ReplayedAngle {
   double thetaDeg = 0;
   std::vector<double> keMeans, phiMeans;
-  std::size_t protocolPass = 0; // the block after which the protocol's test passes (0: never)
-  std::size_t steadyPass = 0;   // the same for SteadyFlowTest
-  std::string why;              // SteadyFlowTest's verdict at its pass, else at the end
+  std::size_t trendPass = 0;  // the block after which the trend test passes (0: never)
+  std::size_t steadyPass = 0; // the same for SteadyFlowTest
+  std::string why;            // SteadyFlowTest's verdict at its pass, else at the end
 };
 
 // Reads thermo.csv rows (columns t, theta, ke_trans, phi_bulk found by name) and splits them into

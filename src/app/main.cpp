@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   std::string replayDir;
   auto* stationarity = app.add_subcommand(
       "stationarity", "replay the stationarity tests over a run folder's thermo.csv: for each "
-                      "angle, when the protocol's test and the correlation-aware one pass");
+                      "angle, when the trend test and the correlated one pass");
   stationarity->add_option("run_dir", replayDir, "run folder with config.toml and thermo.csv")
       ->required();
 
@@ -188,9 +188,10 @@ int main(int argc, char** argv) {
     if (*sweep && quick)
       for (const char* kv :
            {"n=2000", "lx=10", "ly=10", "sweep_angles=24,22", "sweep_below_step=12",
-            "sweep_min_angle=10", "steady_block=1", "steady_blocks=4", "steady_ke_drift=0.15",
-            "steady_max_wait=15", "average_time=2", "max_relax=30", "rest_ke=1e-6",
-            "static_configs=2", "static_spacing=0.5", "checkpoint_every=2", "dump_every=0"})
+            "sweep_min_angle=10", "steady_block=1", "steady_test=trend", "steady_blocks=4",
+            "steady_ke_drift=0.15", "steady_max_wait=15", "average_time=2", "max_relax=30",
+            "rest_ke=1e-6", "static_configs=2", "static_spacing=0.5", "checkpoint_every=2",
+            "dump_every=0"})
         settings.setAssignment(kv);
     const std::string& file = *sweep ? sweepConfig : config;
     if (!file.empty())

@@ -96,14 +96,17 @@ std::vector<SettingSpec> makeSpecs() {
        kInf},
       {"sweep_angles", K::Text, "26,25,24,23,22,21,20", "degrees",
        "sweep: descending flowing angles (the first erases the construction history)"},
-      {"sweep_below_step", K::Real, "1", "degrees", "sweep: step below the last listed angle", 0,
-       90, true},
+      {"sweep_below_step", K::Real, "0.5", "degrees",
+       "sweep: step below the last listed angle (the paper's theta_r ~ 19.4: half a degree "
+       "brackets "
+       "it to 0.5)",
+       0, 90, true},
       {"sweep_min_angle", K::Real, "10", "degrees", "sweep: lowest angle tried for arrest", 0, 90},
       {"steady_block", K::Real, "10", "tau", "sweep: block of the stationarity series", 0, kInf,
        true},
       {"steady_test",
        K::Choice,
-       "trend",
+       "correlated",
        "",
        "sweep: stationarity test: trend (the fitted slope of the last steady_blocks) or "
        "correlated (MSER transient, autocorrelation-corrected trend and errors; docs/protocol.md)",

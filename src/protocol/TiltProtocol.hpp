@@ -22,7 +22,7 @@ enum class SteadyTest { Trend, Correlated };
 
 struct TiltProtocolParams {
   std::vector<double> flowAngles = {26, 25, 24, 23, 22, 21, 20}; // degrees, descending
-  double belowStep = 1.0;          // degrees: below the last flowing angle, step down by this
+  double belowStep = 0.5;          // degrees: below the last flowing angle, step down by this
   double minAngle = 10.0;          // degrees: give up looking for arrest below this
   double block = 10.0;             // tau: one block of the stationarity series
   double maxWait = 2000.0;         // tau: an angle that is not steady by then is reported unsteady
@@ -35,7 +35,7 @@ struct TiltProtocolParams {
   int staticConfigs = 5;           // configurations measured in a static pile
   double staticSpacing = 1.0;      // tau between them
   StationarityParams stationarity; // its horizonBlocks is set by stationarityTest()
-  SteadyTest steadyTest = SteadyTest::Trend;
+  SteadyTest steadyTest = SteadyTest::Correlated;
   std::size_t steadyMinBlocks = 40; // Correlated: blocks after the transient, at least
 
   // The test as the protocol runs it: the drift that matters is the one the average would see,
