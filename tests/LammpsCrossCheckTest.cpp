@@ -470,3 +470,38 @@ TEST(LammpsCrossCheck, UndoubledHertzStiffnessIsDetected) {
   EXPECT_GT(c.worst.f, 1e6 * kTolF);
   EXPECT_GT(c.worst.fBed, 1e6 * kTolF);
 }
+
+// Users take the deck to LAMMPS + MPI. The pile is dense at the bed and dilute at its top, so
+// LAMMPS's default cut across the tallest side, z, would leave one rank most of the pairs; the
+// deck asks for a grid over x and y. Run on 2 ranks (this pile is 6 x 6 d and taller than 6 d,
+// so LAMMPS's own choice would be 1 by 1 by 2), LAMMPS must report one rank along z.
+TEST(LammpsCrossCheck, TwoRanksSplitThePileOverXAndYNotZ) {
+  ASSERT_TRUE(haveLammps()) << kNoLammps;
+  std::string templ = ::testing::TempDir() + "chute-lammps-grid-XXXXXX";
+  ASSERT_NE(mkdtemp(templ.data()), nullptr) << templ;
+  const fs::path dir = templ;
+  const SimulationParams p = chuteParams(ContactModel::Hertz);
+  const ParticleStore& pile = densePile(ContactModel::Hertz);
+  double top = 0;
+  for (std::size_t k = 0; k < pile.size(); ++k)
+    top = std::max(top, pile.z[k]);
+  ASSERT_GT(top, p.box.lx) << "a pile no taller than wide would not tell the grids apart";
+  writeLammpsData((dir / "state.data").string(), pile, p.box);
+  DeckOptions o;
+  o.dataFile = "state.data";
+  o.steps = 10;
+  o.thermoEvery = 10;
+  std::ofstream(dir / "in.chute") << lammpsDeck(p, o);
+  const std::string cmd = fmt::format("cd '{}' && OMP_NUM_THREADS=1 mpirun --allow-run-as-root "
+                                      "--oversubscribe -np 2 {} -in in.chute -log log.lammps "
+                                      "-screen none > mpirun.out 2>&1",
+                                      dir.string(), kLmp);
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir;
+  std::ifstream log(dir / "log.lammps");
+  std::string grid;
+  for (std::string line; std::getline(log, line);)
+    if (line.find("MPI processor grid") != std::string::npos)
+      grid = line;
+  EXPECT_NE(grid.find("2 by 1 by 1"), std::string::npos) << "LAMMPS's grid: '" << grid << "'";
+  fs::remove_all(dir);
+}
