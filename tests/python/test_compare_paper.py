@@ -125,6 +125,11 @@ def test_a_flowing_z_c_above_4_agrees_while_below_the_piles_at_rest(command, run
     rows[1] = rows[1].replace(",4.1,0.1,", ",4.65,0.1,")
     write(run / "sweep.csv", sweep_csv(HEADER, rows))
     assert "| 3.000, 4.650 | no |" in row_of(compare(command, run), "flowing z_c")
+    # Without a pile at rest (the rows at 19 and 0 degrees dropped, and no stiff point) only the
+    # rise can be judged, and the verdict says so.
+    write(run / "sweep.csv", sweep_csv(HEADER, rows[:2]))
+    assert "| 3.000, 4.650 | yes, no pile at rest to compare |" in row_of(
+        compare(command, run), "flowing z_c")
 
 
 def test_stepping_time_sums_every_thermo_table(command, run):

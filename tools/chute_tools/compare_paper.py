@@ -159,6 +159,17 @@ def static_rows(sweep):
              yes(ok))]
 
 
+def zc_verdict(zcs, sweep):
+    """The paper's text gives 4 as the isostatic z_c of a static pile, not a bound on flows: z_c
+    rises as θ falls (Fig. 4) and jumps at θ_r, so every flow's lies below every pile's at rest.
+    Without a measured pile at rest only the rise can be judged, and the verdict says so."""
+    ok = all(math.isfinite(z) for z in zcs) and rising(zcs)
+    rest = [r["z_c"] for r in sweep.rest if math.isfinite(r["z_c"])]
+    if not rest:
+        return yes(ok) + ", no pile at rest to compare"
+    return yes(ok and max(zcs) < min(rest))
+
+
 def flowing_rows(sweep):
     flowing = sweep.flowing
     if not flowing:
@@ -175,10 +186,7 @@ def flowing_rows(sweep):
         ("flowing KE as θ falls", "falls",
          fmt(kes, 3) + (" (bulk)" if all(k[2] for k in bulk) else " (all spheres)"),
          yes(falling(kes))),
-        # The paper's text gives 4 as the isostatic z_c of a static pile, not a bound on flows:
-        # z_c rises as θ falls (Fig. 4) and jumps at θ_r, so every flow's lies below the rest's.
-        ("flowing z_c", "rising as θ falls, below z_c at rest", fmt(zcs),
-         yes(rising(zcs) and all(max(zcs) < r["z_c"] for r in sweep.rest))),
+        ("flowing z_c", "rising as θ falls, below z_c at rest", fmt(zcs), zc_verdict(zcs, sweep)),
         ("flowing s_c", "< 6, rising as θ falls", fmt(scs), yes(max(scs) < 6 and rising(scs))),
         ("flowing n_c", "finite, falling as θ falls", fmt(ncs),
          yes(min(ncs) > 0 and falling(ncs))),
