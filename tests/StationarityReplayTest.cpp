@@ -87,7 +87,7 @@ TEST(StationarityReplay, TheCommandPrintsALineAnAngleAndRefusesBadTables) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
   EXPECT_EQ(r.out.rfind("24 deg: 50 blocks of 1 tau; the trend test passes: never; the "
-                        "correlation-aware test passes: never; ",
+                        "correlated test passes: never; ",
                         0),
             0u)
       << r.out;

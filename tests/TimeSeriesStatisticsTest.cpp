@@ -175,6 +175,12 @@ TEST(TimeSeriesStatistics, HorizonMeanErrorByHand) {
   // as 1; the horizon-2 g = 1 + 2 (1/2)(1/2) = 1.5; sum (x - 3)^2 = 10 over N - g = 4.
   const std::vector<double> x = {1, 2, 3, 4, 5};
   EXPECT_NEAR(horizonMeanError(x, 2), std::sqrt(10.0 / 4 * 1.5 / 2), 1e-12);
+  // y = 1, 1, 2, 2, 3, 3 (mean 2, deviations -1 -1 0 0 1 1, variance 2/3): the lag covariances
+  // 2/5, 0, -1/3, -1, so C = 3/5, 0, -1/2, -3/2; lag 4 is past the first C <= 0 after lag 3.
+  // g = 1 + 2 (3/5 5/6 + 0 - 1/2 3/6) = 1.5 > 1, the horizon-3 g = 1 + 2 (3/5 2/3 + 0) = 1.8;
+  // sum (y - 2)^2 = 4 over N - g = 4.5.
+  const std::vector<double> y = {1, 1, 2, 2, 3, 3};
+  EXPECT_NEAR(horizonMeanError(y, 3), std::sqrt(4 / 4.5 * 1.8 / 3), 1e-12);
   EXPECT_TRUE(std::isnan(horizonMeanError(x, 0)));
   EXPECT_TRUE(std::isnan(horizonMeanError(x, 6)));
   EXPECT_TRUE(std::isnan(horizonMeanError(std::vector<double>{1}, 1)));
@@ -189,10 +195,12 @@ TEST(TimeSeriesStatistics, TheSteadyStretchResolvesASlowWanderTheWindowCannot) {
     double rhoSlow, sdSlow;
     std::size_t before;
     double minCoverage, minRatio;
+    bool windowFails; // the window's own estimate alone misses minCoverage: the stretch matters
   };
   const std::size_t perBlock = 50, window = 1000;
-  for (const Case c : {Case{0.996, 0.5, 40, 0.88, 0.75}, Case{0.996, 0.5, 80, 0.88, 0.8},
-                       Case{0.99, 0.5, 40, 0.9, 0.85}, Case{0.0, 0.0, 40, 0.92, 0.85}}) {
+  for (const Case c :
+       {Case{0.996, 0.5, 40, 0.88, 0.75, true}, Case{0.996, 0.5, 80, 0.88, 0.8, true},
+        Case{0.99, 0.5, 40, 0.9, 0.85, true}, Case{0.0, 0.0, 40, 0.92, 0.85, false}}) {
     Normal normal(7731);
     const double exact =
         std::sqrt(ar1MeanVariance(0.95, 1.0, window) +
@@ -230,6 +238,8 @@ TEST(TimeSeriesStatistics, TheSteadyStretchResolvesASlowWanderTheWindowCannot) {
               << " (the window alone " << coveredOwn / double(draws) << "), median error / exact "
               << median << " (" << medianOwn << ")\n";
     EXPECT_GE(covered, c.minCoverage * draws);
+    if (c.windowFails)
+      EXPECT_LT(coveredOwn, c.minCoverage * draws) << "a case the window alone would pass";
     EXPECT_GT(median, c.minRatio);
     EXPECT_LT(median, 1.25);
   }

@@ -253,8 +253,8 @@ MeanWithError windowMeanWithError(std::span<const double> window, std::span<cons
     for (double v : window)
       ss += (v - r.mean) * (v - r.mean);
     const double n = static_cast<double>(window.size());
-    if (ss > 0)
-      r.g = wide * wide * n * (n - 1) / ss;
+    // A constant window has no such g: the stretch's spread is all there is.
+    r.g = ss > 0 ? wide * wide * n * (n - 1) / ss : std::numeric_limits<double>::infinity();
     r.effectiveSamples = n / r.g;
   }
   return r;

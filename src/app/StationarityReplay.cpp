@@ -153,7 +153,7 @@ int stationarityCommand(const std::string& runDir, std::ostream& out) {
   };
   for (const ReplayedAngle& a : angles)
     out << fmt::format("{:g} deg: {} blocks of {:g} tau; the trend test passes: {}; the "
-                       "correlation-aware test passes: {}; {}\n",
+                       "correlated test passes: {}; {}\n",
                        a.thetaDeg, a.keMeans.size(), p.block, when(a.trendPass), when(a.steadyPass),
                        a.why);
   return 0;
