@@ -2,8 +2,13 @@
 // pointers into the arrays, the law on one touching pair, the touching test and its compaction.
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 #include "kernels/ContactKernel.hpp"
 
@@ -108,12 +113,12 @@ inline PairData pairData(const ContactLaw& law, const ParticleStore& store, cons
 // k's place is base + (its index in out), recorded in position[k] for every pair of the range
 // (for one that does not touch it is a harmless in-range index). A pair that does not touch
 // keeps zero history, so only a contact that has just opened (rare, so the branch predicts
-// well) needs its history reset.
+// well) needs its history reset. The plain loop: the oracle of the vector one, and its tail.
 [[gnu::always_inline]] inline std::uint32_t
-compactTouching(const PairData& d, const std::uint32_t* flag, std::ptrdiff_t k0, std::ptrdiff_t k1,
-                std::uint32_t* out, std::uint32_t* position, std::uint32_t base) {
+compactTouchingPlain(const PairData& d, const std::uint32_t* flag, std::ptrdiff_t k0,
+                     std::ptrdiff_t k1, std::uint32_t* out, std::uint32_t* position,
+                     std::uint32_t base, std::uint32_t count = 0) {
   const bool advance = d.law.advance > 0.0;
-  std::uint32_t count = 0;
   for (std::ptrdiff_t k = k0; k < k1; ++k) {
     out[count] = static_cast<std::uint32_t>(k);
     position[k] = base + count;
@@ -122,6 +127,73 @@ compactTouching(const PairData& d, const std::uint32_t* flag, std::ptrdiff_t k0,
       d.sx[k] = d.sy[k] = d.sz[k] = d.touch[k] = d.plast[k] = 0.0;
   }
   return count;
+}
+
+#if defined(__AVX2__)
+namespace detail {
+// For each 8-bit mask of touching lanes: the lanes that touch, moved to the front in order
+// (a vpermd index), and each lane's count of touching lanes before it.
+struct CompressTables {
+  alignas(32) std::uint32_t front[256][8];
+  alignas(32) std::uint32_t before[256][8];
+  constexpr CompressTables() : front{}, before{} {
+    for (unsigned mask = 0; mask < 256; ++mask) {
+      unsigned n = 0;
+      for (unsigned lane = 0; lane < 8; ++lane) {
+        before[mask][lane] = n;
+        if (mask >> lane & 1u)
+          front[mask][n++] = lane;
+      }
+    }
+  }
+};
+inline constexpr CompressTables kCompress{};
+} // namespace detail
+#endif
+
+// compactTouchingPlain's result, 8 pairs at a time where AVX2 is there: the touching test's
+// flags become a mask, whose table entries give the compacted indices and every pair's place.
+// The same indices and places, so the same bits downstream.
+[[gnu::always_inline]] inline std::uint32_t
+compactTouching(const PairData& d, const std::uint32_t* flag, std::ptrdiff_t k0, std::ptrdiff_t k1,
+                std::uint32_t* out, std::uint32_t* position, std::uint32_t base) {
+  std::uint32_t count = 0;
+  std::ptrdiff_t k = k0;
+#if defined(__AVX2__)
+  const bool advance = d.law.advance > 0.0;
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (; k + 8 <= k1; k += 8) {
+    const __m256i f = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(flag + k));
+    const auto mask =
+        static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_slli_epi32(f, 31))));
+    const __m256i ks = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lanes);
+    const __m256i front =
+        _mm256_load_si256(reinterpret_cast<const __m256i*>(detail::kCompress.front[mask]));
+    const __m256i before =
+        _mm256_load_si256(reinterpret_cast<const __m256i*>(detail::kCompress.before[mask]));
+    // Lanes past the touching ones store garbage that the next stores overwrite; out has room
+    // for k1 - k0 entries and count + 8 <= k + 8 - k0 of them are written.
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + count),
+                        _mm256_permutevar8x32_epi32(ks, front));
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(position + k),
+        _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(base + count)), before));
+    if (advance && mask != 0xffu) {
+      const __m256d zero = _mm256_setzero_pd();
+      const unsigned open = static_cast<unsigned>(_mm256_movemask_pd(
+                                _mm256_cmp_pd(_mm256_loadu_pd(d.touch + k), zero, _CMP_NEQ_UQ))) |
+                            static_cast<unsigned>(_mm256_movemask_pd(
+                                _mm256_cmp_pd(_mm256_loadu_pd(d.touch + k + 4), zero, _CMP_NEQ_UQ)))
+                                << 4;
+      for (unsigned reset = open & ~mask & 0xffu; reset != 0; reset &= reset - 1) {
+        const std::ptrdiff_t r = k + std::countr_zero(reset);
+        d.sx[r] = d.sy[r] = d.sz[r] = d.touch[r] = d.plast[r] = 0.0;
+      }
+    }
+    count += static_cast<std::uint32_t>(std::popcount(mask));
+  }
+#endif
+  return compactTouchingPlain(d, flag, k, k1, out, position, base, count);
 }
 
 } // namespace chute
