@@ -51,8 +51,7 @@ TEST(TouchingCompaction, TheVectorLoopGivesThePlainLoopsIndicesPlacesAndResets) 
           PairData d{};
           d.law.advance = advance;
           const std::uint32_t base = 1000;
-          std::vector<std::uint32_t> out(n, 7), position(n, 7), plainOut(n, 7),
-              plainPosition(n, 7);
+          std::vector<std::uint32_t> out(n, 7), position(n, 7), plainOut(n, 7), plainPosition(n, 7);
           h.into(d);
           const std::uint32_t count =
               compactTouching(d, flag.data(), k0, k1, out.data(), position.data(), base);
