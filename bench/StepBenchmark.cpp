@@ -276,26 +276,25 @@ void BM_KernelParts(benchmark::State& state) {
   const bool staged = part == KernelPart::LawOnStagedInputs;
   std::vector<AlignedVector<double>> c(
       16, AlignedVector<double>(staged ? static_cast<std::size_t>(count) : 0));
-  const ParticleStore& p = in.store;
   for (std::ptrdiff_t m = 0; staged && m < count; ++m) {
-    const std::uint32_t k = active[m], a = list.i[k], b = list.j[k];
-    const double v[16] = {
-        in.box().wrapDx(p.x[a] - p.x[b]),
-        in.box().wrapDy(p.y[a] - p.y[b]),
-        p.z[a] - p.z[b],
-        p.vx[a] - p.vx[b],
-        p.vy[a] - p.vy[b],
-        p.vz[a] - p.vz[b],
-        p.wx[a],
-        p.wy[a],
-        p.wz[a],
-        p.wx[b],
-        p.wy[b],
-        p.wz[b],
-        1.0 / (std::max(p.invMass[a], d.law.bedInvMass) + std::max(p.invMass[b], d.law.bedInvMass)),
-        in.history.sx[k],
-        in.history.sy[k],
-        in.history.sz[k]};
+    const std::uint32_t k = active[m];
+    const ContactInput u = d.input(list.i[k], list.j[k]);
+    const double v[16] = {u.dx,
+                          u.dy,
+                          u.dz,
+                          u.vx,
+                          u.vy,
+                          u.vz,
+                          u.wix,
+                          u.wiy,
+                          u.wiz,
+                          u.wjx,
+                          u.wjy,
+                          u.wjz,
+                          u.meff,
+                          in.history.sx[k],
+                          in.history.sy[k],
+                          in.history.sz[k]};
     for (int q = 0; q < 16; ++q)
       c[static_cast<std::size_t>(q)][static_cast<std::size_t>(m)] = v[q];
   }

@@ -24,14 +24,9 @@ struct PairData {
   PeriodicBox box;
   ContactLaw law;
 
-  // Touching pair m of the compact list (pair k = active[m]): its result goes to entry m, so
-  // that SIMD lanes store contiguously.
-  // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
-  // Advance = false is the setup pass, which leaves the history alone (and does not read the
-  // flags it would overwrite).
-  template <class Real, bool Advance> [[gnu::always_inline]] void evaluate(std::ptrdiff_t m) const {
-    const std::uint32_t k = active[m];
-    const std::uint32_t a = pi[k], b = pj[k];
+  // The law's inputs for the pair (a, b): the one place they are formed, so every kernel and
+  // benchmark that feeds the law gives it the same values.
+  [[gnu::always_inline]] ContactInput input(std::uint32_t a, std::uint32_t b) const {
     ContactInput in;
     in.dx = box.wrapDx(x[a] - x[b]);
     in.dy = box.wrapDy(y[a] - y[b]);
@@ -46,6 +41,17 @@ struct PairData {
     in.wjy = wy[b];
     in.wjz = wz[b];
     in.meff = 1.0 / (std::max(im[a], law.bedInvMass) + std::max(im[b], law.bedInvMass));
+    return in;
+  }
+
+  // Touching pair m of the compact list (pair k = active[m]): its result goes to entry m, so
+  // that SIMD lanes store contiguously.
+  // MEM: 2 x 10 gathered doubles + 5 history doubles in, 11 doubles out per touching pair.
+  // Advance = false is the setup pass, which leaves the history alone (and does not read the
+  // flags it would overwrite).
+  template <class Real, bool Advance> [[gnu::always_inline]] void evaluate(std::ptrdiff_t m) const {
+    const std::uint32_t k = active[m];
+    const ContactInput in = input(pi[k], pj[k]);
     ContactOutput o;
     ContactState next;
     contactForce<Real>(law, in, sx[k], sy[k], sz[k], o, next);
@@ -81,20 +87,21 @@ struct PairData {
 #pragma clang loop vectorize(disable)
 #endif
       for (std::ptrdiff_t q = 0; q < len; ++q) {
-        const std::uint32_t k = act[q], a = pi[k], b = pj[k];
-        c[0][q] = box.wrapDx(x[a] - x[b]);
-        c[1][q] = box.wrapDy(y[a] - y[b]);
-        c[2][q] = z[a] - z[b];
-        c[3][q] = vx[a] - vx[b];
-        c[4][q] = vy[a] - vy[b];
-        c[5][q] = vz[a] - vz[b];
-        c[6][q] = wx[a];
-        c[7][q] = wy[a];
-        c[8][q] = wz[a];
-        c[9][q] = wx[b];
-        c[10][q] = wy[b];
-        c[11][q] = wz[b];
-        c[12][q] = 1.0 / (std::max(im[a], law.bedInvMass) + std::max(im[b], law.bedInvMass));
+        const std::uint32_t k = act[q];
+        const ContactInput in = input(pi[k], pj[k]);
+        c[0][q] = in.dx;
+        c[1][q] = in.dy;
+        c[2][q] = in.dz;
+        c[3][q] = in.vx;
+        c[4][q] = in.vy;
+        c[5][q] = in.vz;
+        c[6][q] = in.wix;
+        c[7][q] = in.wiy;
+        c[8][q] = in.wiz;
+        c[9][q] = in.wjx;
+        c[10][q] = in.wjy;
+        c[11][q] = in.wjz;
+        c[12][q] = in.meff;
         c[13][q] = sx[k];
         c[14][q] = sy[k];
         c[15][q] = sz[k];

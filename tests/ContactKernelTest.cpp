@@ -7,6 +7,7 @@
 
 #include <omp.h>
 
+#include "HistoryChecks.hpp"
 #include "TestSystems.hpp"
 #include "kernels/ContactKernel.hpp"
 
@@ -42,11 +43,7 @@ void expectSameAsReference(const KernelOutcome& got, const KernelOutcome& ref,
                            const VerletList& list) {
   ASSERT_GT(ref.pairs.touchingPairs, 0u);
   EXPECT_EQ(got.pairs.touchingPairs, ref.pairs.touchingPairs);
-  EXPECT_EQ(got.history.sx, ref.history.sx);
-  EXPECT_EQ(got.history.sy, ref.history.sy);
-  EXPECT_EQ(got.history.sz, ref.history.sz);
-  EXPECT_EQ(got.history.touching, ref.history.touching);
-  EXPECT_EQ(got.history.plastic, ref.history.plastic);
+  test::expectSameHistory(got.history, ref.history);
   std::size_t pairMismatch = 0;
   for (std::size_t k = 0; k < list.size(); ++k) {
     ASSERT_EQ(got.pairs.flag[k], ref.pairs.flag[k]) << "pair " << k;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <utility>
 
+#include "HistoryChecks.hpp"
 #include "TestSystems.hpp"
 #include "kernels/PairData.hpp"
 
@@ -62,11 +63,7 @@ void expectStagedEqualsIndexed(const ContactLaw& law, StagedLaw staged, std::ptr
       law.advance > 0.0 ? d.evaluate<double, true>(m) : d.evaluate<double, false>(m);
   }
   staged(pairData(law, store, pile.params().box, list, viaStage.history, viaStage.out), m0, m1);
-  EXPECT_EQ(viaStage.history.sx, indexed.history.sx);
-  EXPECT_EQ(viaStage.history.sy, indexed.history.sy);
-  EXPECT_EQ(viaStage.history.sz, indexed.history.sz);
-  EXPECT_EQ(viaStage.history.touching, indexed.history.touching);
-  EXPECT_EQ(viaStage.history.plastic, indexed.history.plastic);
+  test::expectSameHistory(viaStage.history, indexed.history);
   std::size_t mismatch = 0;
   for (std::ptrdiff_t m = m0; m < m1; ++m) {
     const auto q = static_cast<std::size_t>(m);
