@@ -53,11 +53,12 @@ lammps_rate() { # ranks
     lmp -in bench.in -log "log.$1" -screen none > /dev/null)
   awk -v n="$atoms" '/^Loop time of/ { printf "%.0f", n * $9 / $4 }' "$work/state/log.$1"
 }
-chute_rate() { # binary
+chute_rate() { # binary index
   rm -rf "$work/c"
   OMP_NUM_THREADS=2 "$1" run --quiet --no-plots --set init="$work/state/final.data" "${settings[@]}" \
     --set time="$(awk -v s="$steps" -v dt="$dt" 'BEGIN { print s * dt }')" --set dump_every=0 \
     --set thermo_every=1 --out "$work/c" > /dev/null
+  cp "$work/c/summary.json" "$work/summary.$2.json"
   /usr/bin/python3 -c "import json,sys; print(round(json.load(open(sys.argv[1]))['particle_steps_per_second']))" "$work/c/summary.json"
 }
 
@@ -69,7 +70,7 @@ for k in "${!bins[@]}"; do header+=$(printf " %8s %8s" "$((k + 1)) vs 2" "$((k +
 echo "$header"
 for r in $(seq 1 "$rounds"); do
   rates=()
-  for b in "${bins[@]}"; do rates+=("$(chute_rate "$b")"); done
+  for k in "${!bins[@]}"; do rates+=("$(chute_rate "${bins[$k]}" "$k")"); done
   l2=$(lammps_rate 2); l1=$(lammps_rate 1)
   line=$(printf "%-6s" "$r")
   for c in "${rates[@]}"; do line+=$(printf " %14s" "$c"); done
@@ -81,3 +82,11 @@ for r in $(seq 1 "$rounds"); do
   echo "$line"
 done
 echo "(particle-steps per second, $atoms spheres incl. bed, $steps steps per run, $state, $(nproc) cores)"
+# Where each code's time went in the last round: LAMMPS's own timing breakdown on 2 ranks, and the
+# list rebuilds and contacts of both, which the stiff point's smaller steps change.
+awk '/^(Pair|Neigh|Comm|Modify|Other) +\|/ { s = s sprintf(" %s %s%%", $1, $NF) }
+     /^Neighbor list builds/ { b = $NF }
+     END { printf "lammps 2 rks, last round:%s; list builds %s\n", s, b }' "$work/state/log.2"
+for k in "${!bins[@]}"; do
+  /usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(f\"chute {int(sys.argv[2]) + 1}, last round: list builds {j['neighbour_rebuilds']}, contacts {j['contacts']}\")" "$work/summary.$k.json" "$k"
+done
