@@ -20,6 +20,27 @@ lawAvx512(const PairData& d, std::ptrdiff_t m0, std::ptrdiff_t m1) {
 }
 #endif
 
+// The terms of touching pairs [m0, m1) added onto their spheres in pair order; a second member
+// at or past s1 is in a later block, which adds that share itself. The columns are distinct
+// arrays (restrict), so the loads of a pair need not wait for the stores of the one before to
+// other columns; the adds per sphere and column stay in pair order, so the same bits.
+[[gnu::always_inline]] inline void
+sumInPairOrder(const PairData& d, const std::uint32_t* __restrict active, std::ptrdiff_t m0,
+               std::ptrdiff_t m1, std::uint32_t s1, double* __restrict fx, double* __restrict fy,
+               double* __restrict fz, double* __restrict tx, double* __restrict ty,
+               double* __restrict tz) {
+  const std::uint32_t* __restrict pi = d.pi, * __restrict pj = d.pj;
+  const double* __restrict ofx = d.ofx, * __restrict ofy = d.ofy, * __restrict ofz = d.ofz;
+  const double* __restrict otx = d.otx, * __restrict oty = d.oty, * __restrict otz = d.otz;
+  for (std::ptrdiff_t m = m0; m < m1; ++m) {
+    const std::uint32_t k = active[m], a = pi[k], b = pj[k];
+    const double gx = ofx[m], gy = ofy[m], gz = ofz[m], hx = otx[m], hy = oty[m], hz = otz[m];
+    fx[a] += gx, fy[a] += gy, fz[a] += gz, tx[a] += hx, ty[a] += hy, tz[a] += hz;
+    if (b < s1)
+      fx[b] -= gx, fy[b] -= gy, fz[b] -= gz, tx[b] += hx, ty[b] += hy, tz[b] += hz;
+  }
+}
+
 // Production: evaluates and sums block by block. A thread that takes a block (stealing
 // schedule) tests, compacts, evaluates and sums that block's pairs and writes only that block's
 // particles, so no sum depends on which thread did what, and the block's data stay in cache
@@ -34,7 +55,7 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
                           const ExternalForce* external) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
   const PairData d = pairData(law, store, box, list, history, out);
-  const std::uint32_t *pi = d.pi, *pj = d.pj;
+  const std::uint32_t* pj = d.pj;
   std::uint32_t* active = out.active.data();
   std::uint32_t* flag = out.flag.data();
   std::uint32_t* position = out.position.data();
@@ -89,14 +110,7 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
           d.template evaluate<Real, false>(m);
       }
 #endif
-      for (std::ptrdiff_t m = k0; m < last; ++m) {
-        const std::uint32_t k = active[m], a = pi[k], b = pj[k];
-        const double ofx = d.ofx[m], ofy = d.ofy[m], ofz = d.ofz[m];
-        const double otx = d.otx[m], oty = d.oty[m], otz = d.otz[m];
-        fx[a] += ofx, fy[a] += ofy, fz[a] += ofz, tx[a] += otx, ty[a] += oty, tz[a] += otz;
-        if (b < s1) // else a cross pair: its second member's block adds that share below
-          fx[b] -= ofx, fy[b] -= ofy, fz[b] -= ofz, tx[b] += otx, ty[b] += oty, tz[b] += otz;
-      }
+      sumInPairOrder(d, active, k0, last, static_cast<std::uint32_t>(s1), fx, fy, fz, tx, ty, tz);
     }
     // Each block adds the shares of the cross pairs reaching into it, in ascending pair order,
     // and then the external forces of its particles, whose contact sums are now complete. The
