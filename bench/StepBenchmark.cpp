@@ -210,6 +210,7 @@ void BM_MortonReorder(benchmark::State& state) {
 
 // Tilings of the 20 x 10 d base: N = 8000, 64 000, 512 000 and 2 000 000 mobile spheres.
 BENCHMARK(BM_FullStep)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FullStep)->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FullStep)->Apply(largerTilings);
 BENCHMARK(BM_FullStepMortonOrder)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FullStepMortonOrder)->Apply(largerTilings);

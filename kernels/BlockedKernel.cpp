@@ -41,6 +41,14 @@ sumInPairOrder(const PairData& d, const std::uint32_t* __restrict active, std::p
   }
 }
 
+#if defined(__AVX2__)
+// Up to this many spheres, the touching test and the law's staging read per-sphere records
+// (1.9 MB at most: the two L2 caches of the AMD EPYC measured); beyond, packing them each step
+// costs more than they save, and both read the columns (docs/performance.md). The same bits
+// either way.
+constexpr std::ptrdiff_t kRecordsUpTo = 20000;
+#endif
+
 // Production: evaluates and sums block by block. A thread that takes a block (stealing
 // schedule) tests, compacts, evaluates and sums that block's pairs and writes only that block's
 // particles, so no sum depends on which thread did what, and the block's data stay in cache
@@ -48,13 +56,23 @@ sumInPairOrder(const PairData& d, const std::uint32_t* __restrict active, std::p
 // the sum onto particles is then a plain loop in pair order (on AVX2, which has no scatter
 // instruction, a SIMD scatter over conflict-free colour groups measured slower: docs/
 // performance.md). A second pass adds the cross-block shares, block by block, again writing only
-// that block's particles.
+// that block's particles. Where AVX2 is there, each sphere's position, velocity and spin are
+// first packed into one 96-byte record (PairData::rec), so that the touching test and the law's
+// staging load a member as a few vectors, not as scalars from ten columns.
 template <class Real>
 void blockedContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& out,
                           const ExternalForce* external) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
-  const PairData d = pairData(law, store, box, list, history, out);
+  PairData d = pairData(law, store, box, list, history, out);
+#if defined(__AVX2__)
+  const bool records = n <= kRecordsUpTo;
+  if (records) {
+    if (out.records.size() < 12 * static_cast<std::size_t>(n))
+      out.records.resize(12 * static_cast<std::size_t>(n));
+    d.rec = out.records.data();
+  }
+#endif
   const std::uint32_t* pj = d.pj;
   std::uint32_t* active = out.active.data();
   std::uint32_t* flag = out.flag.data();
@@ -81,6 +99,13 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
   StealingSchedule ownBlocks(blocks, threads, split), crossBlocks(blocks, threads, split);
 #pragma omp parallel
   {
+#if defined(__AVX2__)
+    if (records) {
+      const IndexRange share = threadShare(n);
+      packRecords(d, share.begin, share.end, out.records.data());
+#pragma omp barrier // a pair's second member may be in another thread's share
+    }
+#endif
     auto own = ownBlocks.taker(), cross = crossBlocks.taker();
     std::ptrdiff_t blk = 0;
     while (own.claim(blk)) {

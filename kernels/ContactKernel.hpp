@@ -23,10 +23,11 @@ struct PairForceArrays {
   AlignedVector<double> fx, fy, fz, tx, ty, tz;
   AlignedVector<std::uint32_t> active, flag, position;
   std::vector<std::uint32_t> blockTouching;
+  AlignedVector<double> records; // the staged law's per-sphere records (PairData::rec)
   std::size_t touchingPairs = 0;
   void resize(std::size_t pairs);
   std::size_t bytes() const {
-    return heapBytes(fx, fy, fz, tx, ty, tz, active, flag, position, blockTouching);
+    return heapBytes(fx, fy, fz, tx, ty, tz, active, flag, position, blockTouching, records);
   }
 };
 

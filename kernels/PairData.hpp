@@ -1,9 +1,11 @@
 // The pieces of the contact loop that the production kernel and the benchmarks' variants share:
-// pointers into the arrays, the law on one touching pair, the touching test and its compaction.
+// pointers into the arrays, the per-sphere records, the law on one touching pair, the touching
+// test and its compaction.
 #pragma once
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -23,6 +25,9 @@ struct PairData {
   double *ofx, *ofy, *ofz, *otx, *oty, *otz;
   PeriodicBox box;
   ContactLaw law;
+  // Each sphere's record of 12 doubles (x y z ims | vx vy vz 0 | wx wy wz 0, ims its inverse mass
+  // as the law counts it), refreshed by packRecords; null where the kernel has none.
+  const double* rec = nullptr;
 
   // The law's inputs for the pair (a, b): the one place they are formed, so every kernel and
   // benchmark that feeds the law gives it the same values.
@@ -70,6 +75,59 @@ struct PairData {
     otz[m] = o.tz;
   }
 
+#if defined(__AVX2__)
+  // The staging of evaluateStaged from the records, 4 pairs at a time: a member's position, its
+  // velocity and its spin are one 32-byte load each, the differences are taken as vectors and
+  // 4 x 4 transposes turn them into columns. The same operations as input(), so the same values.
+  // Returns the pairs staged (a multiple of 4); the rest are left to the scalar loop.
+  [[gnu::always_inline]] std::ptrdiff_t
+  stageFromRecords(const std::uint32_t* act, std::ptrdiff_t len, double (*c)[128]) const {
+    const __m256d half = _mm256_setr_pd(0.5 * box.lx, 0.5 * box.ly, HUGE_VAL, HUGE_VAL);
+    const __m256d len4 = _mm256_setr_pd(box.lx, box.ly, 0.0, 0.0);
+    const __m256d nhalf = _mm256_sub_pd(_mm256_setzero_pd(), half);
+    const auto transpose = [](__m256d r0, __m256d r1, __m256d r2, __m256d r3, double* c0,
+                              double* c1, double* c2, double* c3) {
+      const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+      const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+      _mm256_store_pd(c0, _mm256_permute2f128_pd(t0, t2, 0x20));
+      _mm256_store_pd(c1, _mm256_permute2f128_pd(t1, t3, 0x20));
+      if (c2)
+        _mm256_store_pd(c2, _mm256_permute2f128_pd(t0, t2, 0x31));
+      if (c3)
+        _mm256_store_pd(c3, _mm256_permute2f128_pd(t1, t3, 0x31));
+    };
+    std::ptrdiff_t q = 0;
+    for (; q + 4 <= len; q += 4) {
+      __m256d dr[4], dv[4], wa[4], wb[4];
+      for (int l = 0; l < 4; ++l) {
+        const std::uint32_t k = act[q + l];
+        const double *ra = rec + 12 * std::size_t{pi[k]}, *rb = rec + 12 * std::size_t{pj[k]};
+        const __m256d pa = _mm256_load_pd(ra), pb = _mm256_load_pd(rb);
+        // Lanes x y z of a - b, lane 3 the sum of the inverse masses.
+        const __m256d diff = _mm256_blend_pd(_mm256_sub_pd(pa, pb), _mm256_add_pd(pa, pb), 8);
+        // box.wrapDx / wrapDy on lanes 0 and 1: d > L/2 ? d - L : (d < -L/2 ? d + L : d).
+        const __m256d up = _mm256_cmp_pd(diff, half, _CMP_GT_OQ);
+        const __m256d down = _mm256_cmp_pd(diff, nhalf, _CMP_LT_OQ);
+        dr[l] = _mm256_blendv_pd(_mm256_blendv_pd(diff, _mm256_add_pd(diff, len4), down),
+                                 _mm256_sub_pd(diff, len4), up);
+        dv[l] = _mm256_sub_pd(_mm256_load_pd(ra + 4), _mm256_load_pd(rb + 4));
+        wa[l] = _mm256_load_pd(ra + 8);
+        wb[l] = _mm256_load_pd(rb + 8);
+        c[13][q + l] = sx[k];
+        c[14][q + l] = sy[k];
+        c[15][q + l] = sz[k];
+      }
+      transpose(dr[0], dr[1], dr[2], dr[3], c[0] + q, c[1] + q, c[2] + q, c[12] + q);
+      transpose(dv[0], dv[1], dv[2], dv[3], c[3] + q, c[4] + q, c[5] + q, nullptr);
+      transpose(wa[0], wa[1], wa[2], wa[3], c[6] + q, c[7] + q, c[8] + q, nullptr);
+      transpose(wb[0], wb[1], wb[2], wb[3], c[9] + q, c[10] + q, c[11] + q, nullptr);
+      for (int l = 0; l < 4; ++l)
+        c[12][q + l] = 1.0 / c[12][q + l];
+    }
+    return q;
+  }
+#endif
+
   // The law over the touching pairs [m0, m1) of the compact list, in chunks whose inputs are
   // first gathered by scalar loads into unit-stride columns that stay in L1. The law's SIMD loop
   // then loads whole vectors, and the next history goes back through the indices by scalar
@@ -83,10 +141,15 @@ struct PairData {
     for (std::ptrdiff_t c0 = m0; c0 < m1; c0 += kChunk) {
       const std::ptrdiff_t len = std::min(kChunk, m1 - c0);
       const std::uint32_t* act = active + c0;
+      std::ptrdiff_t q0 = 0;
+#if defined(__AVX2__)
+      if (rec)
+        q0 = stageFromRecords(act, len, c);
+#endif
 #if defined(__clang__)
 #pragma clang loop vectorize(disable)
 #endif
-      for (std::ptrdiff_t q = 0; q < len; ++q) {
+      for (std::ptrdiff_t q = q0; q < len; ++q) {
         const std::uint32_t k = act[q];
         const ContactInput in = input(pi[k], pj[k]);
         c[0][q] = in.dx;
@@ -176,6 +239,17 @@ inline PairData pairData(const ContactLaw& law, const ParticleStore& store, cons
                   law};
 }
 
+// The records of spheres [p0, p1) (PairData::rec) from the columns, as the staged law and the
+// touching test read them: every sphere's must be written before either runs.
+inline void packRecords(const PairData& d, std::ptrdiff_t p0, std::ptrdiff_t p1, double* rec) {
+  for (std::ptrdiff_t p = p0; p < p1; ++p) {
+    double* r = rec + 12 * p;
+    r[0] = d.x[p], r[1] = d.y[p], r[2] = d.z[p], r[3] = std::max(d.im[p], d.law.bedInvMass);
+    r[4] = d.vx[p], r[5] = d.vy[p], r[6] = d.vz[p], r[7] = 0.0;
+    r[8] = d.wx[p], r[9] = d.wy[p], r[10] = d.wz[p], r[11] = 0.0;
+  }
+}
+
 // The touching test of pairs [k0, k1). It vectorises, where a branch on it would mispredict on
 // about half the pairs.
 [[gnu::always_inline]] inline void markTouching(const PairData& d, std::uint32_t* flag,
@@ -183,6 +257,41 @@ inline PairData pairData(const ContactLaw& law, const ParticleStore& store, cons
   const std::uint32_t *pi = d.pi, *pj = d.pj;
   const double *x = d.x, *y = d.y, *z = d.z;
   const PeriodicBox box = d.box;
+#if defined(__AVX2__)
+  // From the records, 4 pairs at a time: one 32-byte load a member instead of three scalar
+  // ones. The same differences, image shifts, squares and sums in the same order.
+  if (d.rec) {
+    const __m256d lx = _mm256_set1_pd(box.lx), ly = _mm256_set1_pd(box.ly);
+    const __m256d hx = _mm256_set1_pd(0.5 * box.lx), hy = _mm256_set1_pd(0.5 * box.ly);
+    const __m256d nhx = _mm256_sub_pd(_mm256_setzero_pd(), hx);
+    const __m256d nhy = _mm256_sub_pd(_mm256_setzero_pd(), hy);
+    const __m256d reach2 = _mm256_set1_pd(kDiameter * kDiameter);
+    const auto wrap = [](__m256d v, __m256d l, __m256d h, __m256d nh) {
+      return _mm256_blendv_pd(
+          _mm256_blendv_pd(v, _mm256_add_pd(v, l), _mm256_cmp_pd(v, nh, _CMP_LT_OQ)),
+          _mm256_sub_pd(v, l), _mm256_cmp_pd(v, h, _CMP_GT_OQ));
+    };
+    for (; k0 + 4 <= k1; k0 += 4) {
+      __m256d r[4];
+      for (int l = 0; l < 4; ++l)
+        r[l] = _mm256_sub_pd(_mm256_load_pd(d.rec + 12 * std::size_t{pi[k0 + l]}),
+                             _mm256_load_pd(d.rec + 12 * std::size_t{pj[k0 + l]}));
+      const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
+      const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
+      const __m256d dx = wrap(_mm256_permute2f128_pd(t0, t2, 0x20), lx, hx, nhx);
+      const __m256d dy = wrap(_mm256_permute2f128_pd(t1, t3, 0x20), ly, hy, nhy);
+      const __m256d dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+      const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                       _mm256_mul_pd(dz, dz));
+      const __m256i touch = _mm256_castpd_si256(_mm256_cmp_pd(r2, reach2, _CMP_LT_OQ));
+      // Each lane's 64-bit all-ones or zero, narrowed to a 32-bit 1 or 0.
+      const __m256i lo32 =
+          _mm256_permutevar8x32_epi32(touch, _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(flag + k0),
+                       _mm_srli_epi32(_mm256_castsi256_si128(lo32), 31));
+    }
+  }
+#endif
 #pragma omp simd
   for (std::ptrdiff_t k = k0; k < k1; ++k) {
     const std::uint32_t a = pi[k], b = pj[k];

@@ -1,6 +1,7 @@
-// The law on staged inputs (PairData::evaluateStaged, the AVX-512 build's law) against the law
-// through the pair indices (PairData::evaluate): the same forces and next history bit for bit,
-// over ranges that start anywhere and end inside, at and past the chunk boundaries.
+// The law on staged inputs (PairData::evaluateStaged, the AVX-512 build's law), staged from the
+// columns and from the per-sphere records, against the law through the pair indices
+// (PairData::evaluate): the same forces and next history bit for bit, over ranges that start
+// anywhere and end inside, at and past the chunk boundaries.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -38,7 +39,7 @@ stagedAvx512(const PairData& d, std::ptrdiff_t m0, std::ptrdiff_t m1) {
 // The pile's touching pairs compacted over the whole list as one range, then the law over
 // [m0, m1) both ways, from the same history.
 void expectStagedEqualsIndexed(const ContactLaw& law, StagedLaw staged, std::ptrdiff_t m0,
-                               std::ptrdiff_t m1End) {
+                               std::ptrdiff_t m1End, bool fromRecords) {
   const Simulation& pile = test::densePile();
   const VerletList& list = pile.pairs();
   ParticleStore store = pile.particles();
@@ -62,7 +63,15 @@ void expectStagedEqualsIndexed(const ContactLaw& law, StagedLaw staged, std::ptr
     for (std::ptrdiff_t m = m0; m < m1; ++m)
       law.advance > 0.0 ? d.evaluate<double, true>(m) : d.evaluate<double, false>(m);
   }
-  staged(pairData(law, store, pile.params().box, list, viaStage.history, viaStage.out), m0, m1);
+  {
+    PairData d = pairData(law, store, pile.params().box, list, viaStage.history, viaStage.out);
+    AlignedVector<double> records(12 * store.size());
+    if (fromRecords) {
+      packRecords(d, 0, static_cast<std::ptrdiff_t>(store.size()), records.data());
+      d.rec = records.data();
+    }
+    staged(d, m0, m1);
+  }
   test::expectSameHistory(viaStage.history, indexed.history);
   std::size_t mismatch = 0;
   for (std::ptrdiff_t m = m0; m < m1; ++m) {
@@ -89,10 +98,16 @@ TEST(StagedLaw, GivesTheIndexedLawsForcesAndHistoryBitForBit) {
       SCOPED_TRACE(::testing::Message()
                    << "pairs [" << m0 << ", " << m1 << "), setup pass " << (law.advance == 0.0));
       const bool advance = law.advance > 0.0;
-      expectStagedEqualsIndexed(law, advance ? stagedPlain<true> : stagedPlain<false>, m0, m1);
+      // Staged from the columns and from the records (4 pairs at a time, the rest scalar).
+      for (const bool records : {false, true}) {
+        SCOPED_TRACE(records ? "from the records" : "from the columns");
+        expectStagedEqualsIndexed(law, advance ? stagedPlain<true> : stagedPlain<false>, m0, m1,
+                                  records);
 #if defined(CHUTE_LAW_AVX512)
-      expectStagedEqualsIndexed(law, advance ? stagedAvx512<true> : stagedAvx512<false>, m0, m1);
+        expectStagedEqualsIndexed(law, advance ? stagedAvx512<true> : stagedAvx512<false>, m0, m1,
+                                  records);
 #endif
+      }
     }
 }
 
