@@ -41,11 +41,11 @@ sumInPairOrder(const PairData& d, const std::uint32_t* __restrict active, std::p
   }
 }
 
-#if defined(__AVX2__)
-// Up to this many spheres, the touching test and the law's staging read per-sphere records
-// (1.9 MB at most: the two L2 caches of the AMD EPYC measured); beyond, packing them each step
-// costs more than they save, and both read the columns (docs/performance.md). The same bits
-// either way.
+#if defined(CHUTE_LAW_AVX512)
+// With the 8-wide law and up to this many spheres, the touching test and the law's staging read
+// per-sphere records (1.9 MB at most: the two L2 caches of the AMD EPYC measured); beyond, packing
+// them each step costs more than they save, and both read the columns. The 4-wide law gains
+// nothing from them (docs/performance.md). The same bits either way.
 constexpr std::ptrdiff_t kRecordsUpTo = 20000;
 #endif
 
@@ -56,7 +56,7 @@ constexpr std::ptrdiff_t kRecordsUpTo = 20000;
 // the sum onto particles is then a plain loop in pair order (on AVX2, which has no scatter
 // instruction, a SIMD scatter over conflict-free colour groups measured slower: docs/
 // performance.md). A second pass adds the cross-block shares, block by block, again writing only
-// that block's particles. Where AVX2 is there, each sphere's position, velocity and spin are
+// that block's particles. With the 8-wide law, each sphere's position, velocity and spin are
 // first packed into one 96-byte record (PairData::rec), so that the touching test and the law's
 // staging load a member as a few vectors, not as scalars from ten columns.
 template <class Real>
@@ -65,7 +65,7 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
                           const ExternalForce* external) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
   PairData d = pairData(law, store, box, list, history, out);
-#if defined(__AVX2__)
+#if defined(CHUTE_LAW_AVX512)
   const bool records = n <= kRecordsUpTo;
   if (records) {
     if (out.records.size() < 12 * static_cast<std::size_t>(n))
@@ -99,7 +99,7 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
   StealingSchedule ownBlocks(blocks, threads, split), crossBlocks(blocks, threads, split);
 #pragma omp parallel
   {
-#if defined(__AVX2__)
+#if defined(CHUTE_LAW_AVX512)
     if (records) {
       const IndexRange share = threadShare(n);
       packRecords(d, share.begin, share.end, out.records.data());
