@@ -208,7 +208,8 @@ void BM_MortonReorder(benchmark::State& state) {
 }
 } // namespace
 
-// Tilings of the 20 x 10 d base: N = 8000, 64 000, 512 000 and 2 000 000 mobile spheres.
+// Tilings of the 20 x 10 d base: N = 8000, 16 000 (both under the records' limit), 64 000 (over
+// it), 512 000 and 2 000 000 mobile spheres.
 BENCHMARK(BM_FullStep)->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FullStep)->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FullStep)->Apply(largerTilings);

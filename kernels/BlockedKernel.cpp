@@ -56,9 +56,10 @@ constexpr std::ptrdiff_t kRecordsUpTo = 20000;
 // the sum onto particles is then a plain loop in pair order (on AVX2, which has no scatter
 // instruction, a SIMD scatter over conflict-free colour groups measured slower: docs/
 // performance.md). A second pass adds the cross-block shares, block by block, again writing only
-// that block's particles. With the 8-wide law, each sphere's position, velocity and spin are
-// first packed into one 96-byte record (PairData::rec), so that the touching test and the law's
-// staging load a member as a few vectors, not as scalars from ten columns.
+// that block's particles. With the 8-wide law and at most kRecordsUpTo spheres, each sphere's
+// position, velocity and spin are first packed into one 96-byte record (PairData::rec), so that the
+// touching test and the law's staging load a member as a few vectors, not as scalars from ten
+// columns.
 template <class Real>
 void blockedContactForces(const ContactLaw& law, ParticleStore& store, const PeriodicBox& box,
                           const VerletList& list, ContactHistory& history, PairForceArrays& out,
@@ -66,8 +67,8 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(store.size());
   PairData d = pairData(law, store, box, list, history, out);
 #if defined(CHUTE_LAW_AVX512)
-  const bool records = n <= kRecordsUpTo;
-  if (records) {
+  const bool useRecords = n <= kRecordsUpTo;
+  if (useRecords) {
     if (out.records.size() < 12 * static_cast<std::size_t>(n))
       out.records.resize(12 * static_cast<std::size_t>(n));
     d.rec = out.records.data();
@@ -100,7 +101,7 @@ void blockedContactForces(const ContactLaw& law, ParticleStore& store, const Per
 #pragma omp parallel
   {
 #if defined(CHUTE_LAW_AVX512)
-    if (records) {
+    if (useRecords) {
       const IndexRange share = threadShare(n);
       packRecords(d, share.begin, share.end, out.records.data());
 #pragma omp barrier // a pair's second member may be in another thread's share

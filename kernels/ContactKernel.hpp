@@ -23,7 +23,7 @@ struct PairForceArrays {
   AlignedVector<double> fx, fy, fz, tx, ty, tz;
   AlignedVector<std::uint32_t> active, flag, position;
   std::vector<std::uint32_t> blockTouching;
-  AlignedVector<double> records; // the staged law's per-sphere records (PairData::rec)
+  AlignedVector<double> records; // per-sphere records for the touching test and the staging
   std::size_t touchingPairs = 0;
   void resize(std::size_t pairs);
   std::size_t bytes() const {

@@ -102,7 +102,7 @@ struct PairData {
       for (int l = 0; l < 4; ++l) {
         const std::uint32_t k = act[q + l];
         const double *ra = rec + 12 * std::size_t{pi[k]}, *rb = rec + 12 * std::size_t{pj[k]};
-        const __m256d pa = _mm256_load_pd(ra), pb = _mm256_load_pd(rb);
+        const __m256d pa = _mm256_loadu_pd(ra), pb = _mm256_loadu_pd(rb);
         // Lanes x y z of a - b, lane 3 the sum of the inverse masses.
         const __m256d diff = _mm256_blend_pd(_mm256_sub_pd(pa, pb), _mm256_add_pd(pa, pb), 8);
         // box.wrapDx / wrapDy on lanes 0 and 1: d > L/2 ? d - L : (d < -L/2 ? d + L : d).
@@ -110,9 +110,9 @@ struct PairData {
         const __m256d down = _mm256_cmp_pd(diff, nhalf, _CMP_LT_OQ);
         dr[l] = _mm256_blendv_pd(_mm256_blendv_pd(diff, _mm256_add_pd(diff, len4), down),
                                  _mm256_sub_pd(diff, len4), up);
-        dv[l] = _mm256_sub_pd(_mm256_load_pd(ra + 4), _mm256_load_pd(rb + 4));
-        wa[l] = _mm256_load_pd(ra + 8);
-        wb[l] = _mm256_load_pd(rb + 8);
+        dv[l] = _mm256_sub_pd(_mm256_loadu_pd(ra + 4), _mm256_loadu_pd(rb + 4));
+        wa[l] = _mm256_loadu_pd(ra + 8);
+        wb[l] = _mm256_loadu_pd(rb + 8);
         c[13][q + l] = sx[k];
         c[14][q + l] = sy[k];
         c[15][q + l] = sz[k];
@@ -129,7 +129,8 @@ struct PairData {
 #endif
 
   // The law over the touching pairs [m0, m1) of the compact list, in chunks whose inputs are
-  // first gathered by scalar loads into unit-stride columns that stay in L1. The law's SIMD loop
+  // first staged into unit-stride columns that stay in L1 (from the records where there are any,
+  // 4 pairs at a time, else by scalar loads from the columns). The law's SIMD loop
   // then loads whole vectors, and the next history goes back through the indices by scalar
   // stores. evaluate()'s values in evaluate()'s order, so the same bits; with AVX-512 this keeps
   // the compiler from the hardware gathers and scatters that are slower than scalar loads on the
@@ -274,8 +275,8 @@ inline void packRecords(const PairData& d, std::ptrdiff_t p0, std::ptrdiff_t p1,
     for (; k0 + 4 <= k1; k0 += 4) {
       __m256d r[4];
       for (int l = 0; l < 4; ++l)
-        r[l] = _mm256_sub_pd(_mm256_load_pd(d.rec + 12 * std::size_t{pi[k0 + l]}),
-                             _mm256_load_pd(d.rec + 12 * std::size_t{pj[k0 + l]}));
+        r[l] = _mm256_sub_pd(_mm256_loadu_pd(d.rec + 12 * std::size_t{pi[k0 + l]}),
+                             _mm256_loadu_pd(d.rec + 12 * std::size_t{pj[k0 + l]}));
       const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
       const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
       const __m256d dx = wrap(_mm256_permute2f128_pd(t0, t2, 0x20), lx, hx, nhx);
@@ -283,10 +284,10 @@ inline void packRecords(const PairData& d, std::ptrdiff_t p0, std::ptrdiff_t p1,
       const __m256d dz = _mm256_permute2f128_pd(t0, t2, 0x31);
       const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                        _mm256_mul_pd(dz, dz));
-      const __m256i touch = _mm256_castpd_si256(_mm256_cmp_pd(r2, reach2, _CMP_LT_OQ));
+      const __m256i inside = _mm256_castpd_si256(_mm256_cmp_pd(r2, reach2, _CMP_LT_OQ));
       // Each lane's 64-bit all-ones or zero, narrowed to a 32-bit 1 or 0.
       const __m256i lo32 =
-          _mm256_permutevar8x32_epi32(touch, _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6));
+          _mm256_permutevar8x32_epi32(inside, _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(flag + k0),
                        _mm_srli_epi32(_mm256_castsi256_si128(lo32), 31));
     }

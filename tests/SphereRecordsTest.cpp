@@ -23,8 +23,10 @@ struct Spheres {
   std::vector<std::uint32_t> i, j;
   void add(double px, double py, double pz, double inverseMass) {
     x.push_back(px), y.push_back(py), z.push_back(pz), im.push_back(inverseMass);
-    for (auto* c : {&vx, &vy, &vz, &wx, &wy, &wz})
-      c->push_back(0.25 * static_cast<double>(x.size()));
+    // Every component its own value, so that a transposition would show.
+    const double k = static_cast<double>(x.size());
+    vx.push_back(0.25 * k), vy.push_back(0.7 - 0.13 * k), vz.push_back(0.031 * k * k);
+    wx.push_back(-0.4 * k), wy.push_back(1.3 + 0.07 * k), wz.push_back(0.9 - 0.011 * k * k);
   }
   PairData data(const PeriodicBox& box) const {
     PairData d{};
@@ -79,13 +81,14 @@ Spheres seamSpheres() {
     s.add(1.0, 0.25, 1.0, 1.0), s.add(1.0, step(1.75, by), 1.0, 1.0); // across y's seam
     s.add(1.0, 1.0, 0.5, 1.0), s.add(1.0, 1.0, step(1.5, by), 1.0);
   }
-  // The list: every pair of the random spheres, then each boundary pair (the boundary spheres of
-  // different pairs may coincide, which no list would hold).
+  // The list: first the twelve boundary pairs (so that they fill whole vectors of 4 from the
+  // list's start, and the four that touch lead the compact list), then every pair of the random
+  // spheres. The boundary spheres of different pairs may coincide, which no list would hold.
+  for (auto a = std::uint32_t{60}; a < s.x.size(); a += 2)
+    s.i.push_back(a), s.j.push_back(a + 1);
   for (std::uint32_t a = 0; a < 60; ++a)
     for (std::uint32_t b = a + 1; b < 60; ++b)
       s.i.push_back(a), s.j.push_back(b);
-  for (auto a = std::uint32_t{60}; a < s.x.size(); a += 2)
-    s.i.push_back(a), s.j.push_back(a + 1);
   return s;
 }
 
@@ -100,10 +103,13 @@ TEST(SphereRecords, TheTouchingTestGivesTheColumnsFlagsAcrossSeamsAndAtOneDiamet
     std::vector<std::uint32_t> flag(s.i.size());
     markTouching(s.data(box), flag.data(), 0, np);
     int boundaryTouching = 0;
-    for (std::ptrdiff_t k = np - 12; k < np; ++k)
-      boundaryTouching += static_cast<int>(flag[static_cast<std::size_t>(k)]);
+    for (std::size_t k = 0; k < 12; ++k)
+      boundaryTouching += static_cast<int>(flag[k]);
     ASSERT_EQ(boundaryTouching, 4) << "only the four pairs one rounding step inside touch";
   }
+#if !defined(__AVX2__)
+  GTEST_SKIP() << "built without AVX2: the records are read by the scalar loop, as the columns";
+#endif
   for (std::ptrdiff_t k0 : {0, 1, 2, 3, 5})
     for (std::ptrdiff_t len : {0, 1, 3, 4, 5, 8, 11, 301})
       expectSameFlags(s, box, k0, k0 + len);
@@ -112,6 +118,9 @@ TEST(SphereRecords, TheTouchingTestGivesTheColumnsFlagsAcrossSeamsAndAtOneDiamet
 }
 
 TEST(SphereRecords, TheTouchingTestGivesTheColumnsFlagsOnTheDensePile) {
+#if !defined(__AVX2__)
+  GTEST_SKIP() << "built without AVX2: the records are read by the scalar loop, as the columns";
+#endif
   const Simulation& pile = test::densePile();
   const ParticleStore& p = pile.particles();
   Spheres s;
@@ -129,6 +138,9 @@ TEST(SphereRecords, TheTouchingTestGivesTheColumnsFlagsOnTheDensePile) {
 // The staged law from the records against the law through the indices, on the pairs above (the
 // dense pile's box is square, where a y image taken with x's length would go unseen).
 TEST(SphereRecords, TheStagedLawFromRecordsGivesTheIndexedLawAcrossSeams) {
+#if !defined(__AVX2__)
+  GTEST_SKIP() << "built without AVX2: the staging from the records is the scalar loop";
+#endif
   const Spheres s = seamSpheres();
   const auto np = static_cast<std::ptrdiff_t>(s.i.size());
   PairData d = s.data(kSeamBox);
@@ -149,6 +161,8 @@ TEST(SphereRecords, TheStagedLawFromRecordsGivesTheIndexedLawAcrossSeams) {
   const auto count = static_cast<std::ptrdiff_t>(
       compactTouching(d, flag.data(), 0, np, active.data(), position.data(), 0));
   ASSERT_GT(count, 130) << "more than one chunk of touching pairs";
+  for (std::ptrdiff_t m = 0; m < 4; ++m)
+    ASSERT_LT(active[static_cast<std::size_t>(m)], 12u) << "the boundary pairs lead, in a vector";
   struct Outcome {
     ContactHistory history;
     std::vector<double> f[6];

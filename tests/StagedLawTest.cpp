@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -76,10 +77,15 @@ void expectStagedEqualsIndexed(const ContactLaw& law, StagedLaw staged, std::ptr
   std::size_t mismatch = 0;
   for (std::ptrdiff_t m = m0; m < m1; ++m) {
     const auto q = static_cast<std::size_t>(m);
-    mismatch +=
-        viaStage.out.fx[q] != indexed.out.fx[q] || viaStage.out.fy[q] != indexed.out.fy[q] ||
-        viaStage.out.fz[q] != indexed.out.fz[q] || viaStage.out.tx[q] != indexed.out.tx[q] ||
-        viaStage.out.ty[q] != indexed.out.ty[q] || viaStage.out.tz[q] != indexed.out.tz[q];
+    const auto differ = [](double a, double b) {
+      return std::bit_cast<std::uint64_t>(a) != std::bit_cast<std::uint64_t>(b);
+    };
+    mismatch += differ(viaStage.out.fx[q], indexed.out.fx[q]) ||
+                differ(viaStage.out.fy[q], indexed.out.fy[q]) ||
+                differ(viaStage.out.fz[q], indexed.out.fz[q]) ||
+                differ(viaStage.out.tx[q], indexed.out.tx[q]) ||
+                differ(viaStage.out.ty[q], indexed.out.ty[q]) ||
+                differ(viaStage.out.tz[q], indexed.out.tz[q]);
   }
   EXPECT_EQ(mismatch, 0u) << "of " << m1 - m0 << " touching pairs";
 }
