@@ -258,9 +258,10 @@ TEST(Resume, ASweepKilledInTheMiddleOfAnAverageContinuesItBitForBit) {
   expectSameSweepAs(cut, whole);
 }
 
-// tools/carry-run.sh, which moves a sweep to another session without its dumps: stopped at a
-// checkpoint inside an average, saved, restored into a new folder and resumed, it ends with the
-// uninterrupted sweep's table, analysis files and final state; carried in parts, it is joined back.
+// tools/carry-run.sh, which moves a sweep to another session as one compact folder (its whole
+// checkpoint, without dumps or thermo table): stopped at a checkpoint inside an average, saved,
+// restored into a new folder and resumed, it ends with the uninterrupted sweep's table, analysis
+// files and final state, and a thermo table that starts afresh with its header at the checkpoint.
 TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   const fs::path whole = scratch("carrywhole");
   ASSERT_EQ(run(kAverageSweep + " --out " + whole.string()), 0);
@@ -288,22 +289,22 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   ASSERT_EQ(sh(tool + "save --stop " + cut.string() + " " + carry.string()), 0) << slurp(log);
   EXPECT_EQ(sh("flock -n " + (cut / ".chute.lock").string() + " true"), 0)
       << "the sweep must be stopped";
-  ASSERT_TRUE(fs::exists(carry / "checkpoint.chk.gz")) << "checkpoints are carried gzipped";
-  EXPECT_TRUE(fs::exists(carry / "thermo.csv.gz") && !fs::exists(carry / "thermo.csv"))
-      << "thermo tables are carried gzipped";
-  ASSERT_EQ(sh("gunzip -k " + (carry / "checkpoint.chk.gz").string()), 0);
+  ASSERT_TRUE(fs::exists(carry / "checkpoint.chk")) << "the checkpoint is carried whole";
+  EXPECT_TRUE(slurp(carry / "checkpoint.chk") == slurp(cut / "checkpoint.chk"));
   const auto carried = samplesInAverage(carry / "checkpoint.chk");
   ASSERT_GT(carried, 0);
   ASSERT_LT(carried, 30) << "stopped after the average was done";
-  EXPECT_GT(chute::readCheckpoint((carry / "checkpoint.chk").string()).state.step, stepBefore)
-      << "--stop waits for the next checkpoint";
-  fs::remove(carry / "checkpoint.chk");
-  EXPECT_FALSE(fs::exists(carry / "dump.lammpstrj"));
-  EXPECT_FALSE(fs::exists(carry / "dump.contacts"));
+  const std::int64_t carriedStep =
+      chute::readCheckpoint((carry / "checkpoint.chk").string()).state.step;
+  EXPECT_GT(carriedStep, stepBefore) << "--stop waits for the next checkpoint";
+  for (const char* left : {"thermo.csv", "dump.lammpstrj", "dump.contacts", ".chute.lock"})
+    EXPECT_FALSE(fs::exists(carry / left)) << left << " is not carried";
+  for (const auto& e : fs::recursive_directory_iterator(carry))
+    EXPECT_EQ(e.path().string().find(".gz"), std::string::npos) << "nothing is compressed";
 
   // Saved again with the same contents but new time stamps (as after a restore in another
   // session), every file carries to the same bytes, so git stores nothing new for what did not
-  // change: the gzipped files hold no name or time stamp.
+  // change.
   const fs::path retouched = scratch("carryretouched"), again = scratch("carryagain");
   fs::copy(cut, retouched, fs::copy_options::recursive);
   ASSERT_EQ(sh("find " + retouched.string() + " -type f -exec touch -d 2001-02-03 {} +"), 0);
@@ -318,20 +319,38 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
     EXPECT_EQ(slurp(again / rel), slurp(e.path())) << rel << " differs when carried again";
     ++compared;
   }
-  EXPECT_GE(compared, 3u) << "checkpoint, thermo table and config at least";
+  EXPECT_GE(compared, 2u) << "checkpoint and config at least";
   std::size_t againFiles = 0;
   for (const auto& e : fs::recursive_directory_iterator(again)) {
     againFiles += e.is_regular_file() ? 1 : 0;
   }
   EXPECT_EQ(againFiles, compared + 1) << "the same files, and CARRIED";
 
-  // A damaged archive: the restore fails and leaves no half-restored folder.
-  const fs::path damaged = scratch("carrydamaged");
-  fs::copy(carry, damaged, fs::copy_options::recursive);
-  fs::resize_file(damaged / "checkpoint.chk.gz", 1000);
-  EXPECT_NE(sh(tool + "restore " + damaged.string() + " " + restored.string()), 0);
-  EXPECT_NE(slurp(log).find("checkpoint.chk.gz: damaged"), std::string::npos) << slurp(log);
-  EXPECT_FALSE(fs::exists(restored)) << "a failed restore leaves nothing behind";
+  // A damaged carry (a byte changed, a file gone, a file added): the restore fails, names the
+  // file and leaves no half-restored folder.
+  const auto expectRefused = [&](const std::string& name, const auto& damage,
+                                 const std::string& says) {
+    const fs::path damaged = scratch("carry" + name);
+    fs::copy(carry, damaged, fs::copy_options::recursive);
+    damage(damaged);
+    EXPECT_NE(sh(tool + "restore " + damaged.string() + " " + restored.string()), 0) << name;
+    EXPECT_NE(slurp(log).find(says), std::string::npos) << name << ": " << slurp(log);
+    EXPECT_FALSE(fs::exists(restored)) << name << ": a failed restore leaves nothing behind";
+  };
+  expectRefused(
+      "altered",
+      [](const fs::path& d) {
+        std::fstream f(d / "checkpoint.chk", std::ios::in | std::ios::out | std::ios::binary);
+        f.seekg(100);
+        const char byte = static_cast<char>(f.get());
+        f.seekp(100);
+        f.put(static_cast<char>(byte ^ 0x5a)); // another byte, whatever this one was
+      },
+      "checkpoint.chk: damaged");
+  expectRefused(
+      "missing", [](const fs::path& d) { fs::remove(d / "config.toml"); }, "config.toml: missing");
+  expectRefused(
+      "extra", [](const fs::path& d) { std::ofstream(d / "stray.txt") << "x"; }, "CARRIED lists");
 
   fs::create_directories(restored);
   EXPECT_NE(sh(tool + "restore " + carry.string() + " " + restored.string()), 0)
@@ -340,44 +359,20 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   ASSERT_EQ(sh(tool + "restore " + carry.string() + " " + restored.string()), 0) << slurp(log);
   ASSERT_EQ(run("resume --quiet --no-plots " + restored.string()), 0);
   expectSameSweepAs(restored, whole);
-  EXPECT_EQ(thermoWithoutRate(restored / "thermo.csv"), thermoWithoutRate(whole / "thermo.csv"));
-
-  // Carried in parts: a file still larger than CARRY_PART_BYTES once gzipped is split, and the
-  // restore joins the parts into the very files of the run, or refuses a set with one missing.
-  const fs::path parts = scratch("carryparts"), joined = scratch("carryjoined");
-  ASSERT_EQ(sh("CARRY_PART_BYTES=16384 " + tool + "save " + cut.string() + " " + parts.string()), 0)
-      << slurp(log);
-  EXPECT_FALSE(fs::exists(parts / "checkpoint.chk.gz"));
-  EXPECT_TRUE(fs::exists(parts / "checkpoint.chk.gz.part-001")) << "the checkpoint is split";
-  for (const auto& e : fs::recursive_directory_iterator(parts)) {
-    if (e.is_regular_file()) {
-      EXPECT_LE(fs::file_size(e.path()), 16384u) << e.path();
-    }
-  }
-  const fs::path partless = scratch("carrypartless");
-  fs::copy(parts, partless, fs::copy_options::recursive);
-  fs::remove(partless / "checkpoint.chk.gz.part-001");
-  EXPECT_NE(sh(tool + "restore " + partless.string() + " " + joined.string()), 0);
-  EXPECT_NE(slurp(log).find("checkpoint.chk.gz.part-001: missing"), std::string::npos)
-      << slurp(log);
-  EXPECT_FALSE(fs::exists(joined)) << "a failed restore leaves nothing behind";
-  const fs::path altered = scratch("carryaltered");
-  fs::copy(parts, altered, fs::copy_options::recursive);
-  {
-    std::fstream part(altered / "checkpoint.chk.gz.part-000",
-                      std::ios::in | std::ios::out | std::ios::binary);
-    part.seekg(100);
-    const char byte = static_cast<char>(part.get());
-    part.seekp(100);
-    part.put(static_cast<char>(byte ^ 0x5a)); // another byte, whatever this one was
-  }
-  EXPECT_NE(sh(tool + "restore " + altered.string() + " " + joined.string()), 0);
-  EXPECT_NE(slurp(log).find("checkpoint.chk.gz.part-*: damaged"), std::string::npos) << slurp(log);
-  EXPECT_FALSE(fs::exists(joined));
-  ASSERT_EQ(sh(tool + "restore " + parts.string() + " " + joined.string()), 0) << slurp(log);
-  EXPECT_TRUE(slurp(joined / "checkpoint.chk") == slurp(cut / "checkpoint.chk"));
-  EXPECT_TRUE(slurp(joined / "thermo.csv") == slurp(cut / "thermo.csv"));
-  EXPECT_FALSE(fs::exists(joined / "checkpoint.chk.gz.part-000"));
+  // The new thermo table: the header, then the uninterrupted sweep's rows after the checkpoint.
+  const std::string wholeRows = thermoWithoutRate(whole / "thermo.csv");
+  const std::string got = thermoWithoutRate(restored / "thermo.csv");
+  const std::string header = wholeRows.substr(0, wholeRows.find('\n') + 1);
+  ASSERT_EQ(got.substr(0, header.size()), header) << "the new table starts with its header";
+  const std::string rows = got.substr(header.size());
+  ASSERT_FALSE(rows.empty());
+  ASSERT_GT(wholeRows.size(), rows.size());
+  EXPECT_EQ(wholeRows.substr(wholeRows.size() - rows.size()), rows);
+  // It starts at the first row after the checkpoint: the row before it in the uninterrupted
+  // table is at or before the checkpoint's step.
+  const std::string before = wholeRows.substr(0, wholeRows.size() - rows.size() - 1);
+  EXPECT_GT(std::stoll(rows.substr(0, rows.find(','))), carriedStep);
+  EXPECT_LE(std::stoll(before.substr(before.rfind('\n') + 1)), carriedStep);
 
   const fs::path foreign = scratch("carryforeign");
   fs::create_directories(foreign);

@@ -1,26 +1,23 @@
 #!/usr/bin/env bash
-# Carries a chute run or sweep folder to another machine or session: its exact checkpoints and
-# thermo tables (gzipped), settings and results, without the particle and contact dumps.
+# Carries a chute run or sweep folder to another machine or session as one compact folder: its
+# exact checkpoint (whole, as chute wrote it), settings and finished results, without the
+# particle and contact dumps and without the thermo tables, so that it can be committed once at
+# a meaningful stage and removed when the run is done.
 #
 #   tools/carry-run.sh save [--stop] RUN_DIR CARRY_DIR   copy RUN_DIR's resumable state to CARRY_DIR
 #   tools/carry-run.sh restore CARRY_DIR RUN_DIR         make RUN_DIR from it; then chute resume RUN_DIR
 #
 # With --stop, a chute still running in RUN_DIR (or in its subfolders: stiff point, branches) is
 # waited for until it writes its next checkpoint and is then stopped, so that little of what it
-# has done is thrown away. `chute resume` of the restored folder continues bit for bit: its
-# thermo.csv carries on and a sweep's averages live in its checkpoints; its dumps hold only the
-# frames written after the restore. A plain `chute run` whose in-run analysis reads its samples
-# back from the dumps (it has dump.contacts) keeps both dumps, so its analysis stays whole.
-# A file still larger than CARRY_PART_BYTES (default 1000000) once gzipped is carried in parts
-# (NAME.part-000, ...) with its checksum in CARRIED, so that no tracked file grows past what a
-# repository takes well; restore joins and checks them.
+# has done is thrown away. `chute resume` of the restored folder continues bit for bit: a sweep's
+# averages live in its checkpoints, and its thermo.csv and dumps start afresh (with their header)
+# from the checkpoint on. Nothing is compressed or split: CARRIED lists each file's SHA-256, and
+# restore refuses a folder whose files differ from it.
 set -euo pipefail
 
 die() { echo "carry-run: $*" >&2; exit 1; }
 usage() { die "usage: tools/carry-run.sh save [--stop] RUN_DIR CARRY_DIR | restore CARRY_DIR RUN_DIR"; }
 readonly marker=CARRIED
-readonly partBytes=${CARRY_PART_BYTES:-1000000}
-[[ "$partBytes" =~ ^[1-9][0-9]*$ ]] || die "CARRY_PART_BYTES=$partBytes: expected a whole number of bytes"
 command -v flock > /dev/null || die "flock not found (Debian package util-linux)"
 
 locks() { find "$1" -name .chute.lock -ignore_readdir_race 2> /dev/null || true; }
@@ -96,7 +93,7 @@ save() {
     ((stop)) || die "$1: a chute is running in it; pass --stop to stop it at its next checkpoint"
     stopAtCheckpoint "$dir"
   fi
-  local excludes=(--exclude=.chute.lock --exclude='*.tmp')
+  local excludes=(--exclude=.chute.lock --exclude='*.tmp' --exclude=thermo.csv)
   if [[ ! -f "$dir/dump.contacts" ]]; then
     excludes+=(--exclude=dump.lammpstrj --exclude=dump.contacts)
   fi
@@ -105,21 +102,10 @@ save() {
   rm -rf "$tmp"
   mkdir -p "$tmp"
   tar -C "$dir" "${excludes[@]}" -cf - . | tar -C "$tmp" -xf -
-  # Checkpoints and thermo tables are stored gzipped (2.5 MB -> 1.3 MB and 1.9 MB -> 0.7 MB at
-  # N = 8000), so a carried run stays small; without name or time stamp (-n), so that a file
-  # that did not change carries to the same bytes and git stores nothing new for it.
-  find "$tmp" \( -name '*.chk' -o -name 'thermo.csv' \) -exec gzip -9 -n {} +
-  local big splits=()
-  while IFS= read -r -d '' big; do
-    # Three-digit suffixes: up to 1000 parts, 1 GB at the default part size.
-    split -b "$partBytes" -d -a 3 -- "$big" "$big.part-"
-    local bytes
-    bytes=$(stat -c %s "$big")
-    splits+=("split: $(sha256sum < "$big" | cut -d' ' -f1) $bytes \
-$(((bytes + partBytes - 1) / partBytes)) ${big#"$tmp"/}")
-    rm -- "$big"
-  done < <(find "$tmp" -type f -size +"$partBytes"c -print0)
-  local newest
+  local newest sums
+  sums=$(cd "$tmp" && find . -type f -printf '%P\n' | LC_ALL=C sort | while IFS= read -r f; do
+    echo "sha256: $(sha256sum < "$f" | cut -d' ' -f1) $f"
+  done)
   newest=$(find "$dir" -name checkpoint.chk -printf '%T@ %P\n' 2> /dev/null | sort -n | tail -1 |
     cut -d' ' -f2-)
   {
@@ -130,7 +116,7 @@ $(((bytes + partBytes - 1) / partBytes)) ${big#"$tmp"/}")
     else
       echo "no checkpoint: the run had finished; nothing to resume"
     fi
-    ((${#splits[@]} == 0)) || printf '%s\n' "${splits[@]}"
+    echo "$sums"
   } > "$tmp/$marker"
   rm -rf "$carry"
   mv "$tmp" "$carry"
@@ -144,34 +130,24 @@ restore() {
   [[ -f "$carry/$marker" ]] || die "$carry: not a folder made by carry-run.sh save (no $marker)"
   [[ ! -e "$dir" ]] || die "$dir: exists; not overwritten (restore into a new folder)"
   mkdir -p "$(dirname "$dir")"
-  # Unpacked beside the destination and moved into place only when whole, so a damaged archive
-  # leaves no half-restored run behind.
+  # Copied beside the destination, checked, and moved into place only when whole, so a damaged
+  # carry leaves no half-restored run behind.
   local tmp
   tmp=$(mktemp -d "$(dirname "$dir")/.carry-restore.XXXXXX")
   trap 'rm -rf "$tmp"' EXIT
   cp -a "$carry/." "$tmp"
   rm -f "$tmp/$marker"
-  local sum bytes parts name rest
-  while read -r sum bytes parts name; do
-    [[ "$parts" =~ ^[0-9]+$ && -n "$name" ]] || die "$carry/$marker: damaged split line"
-    local i part
-    : > "$tmp/$name"
-    for ((i = 0; i < parts; ++i)); do
-      part=$(printf '%s.part-%03d' "$tmp/$name" "$i")
-      [[ -f "$part" ]] || die "$carry/${part#"$tmp"/}: missing (one of $parts parts of $name)"
-      cat -- "$part" >> "$tmp/$name"
-      rm -- "$part"
-    done
-    [[ "$(stat -c %s "$tmp/$name")" == "$bytes" &&
-      "$(sha256sum < "$tmp/$name" | cut -d' ' -f1)" == "$sum" ]] ||
-      die "$carry/$name.part-*: damaged (joined, they do not give the file that was saved)"
-  done < <(sed -n 's/^split: //p' "$carry/$marker")
-  rest=$(find "$tmp" -name '*.part-[0-9][0-9][0-9]' -print -quit)
-  [[ -z "$rest" ]] || die "$carry/${rest#"$tmp"/}: a part that $marker does not list"
-  local gz
-  while IFS= read -r -d '' gz; do
-    gunzip -q "$gz" 2> /dev/null || die "$carry/${gz#"$tmp"/}: damaged (not a whole gzip file)"
-  done < <(find "$tmp" \( -name '*.chk.gz' -o -name 'thermo.csv.gz' \) -print0)
+  local sum name listed=0
+  while read -r sum name; do
+    [[ "$sum" =~ ^[0-9a-f]{64}$ && -n "$name" ]] || die "$carry/$marker: damaged sha256 line"
+    [[ -f "$tmp/$name" ]] || die "$carry/$name: missing (listed in $marker)"
+    [[ "$(sha256sum < "$tmp/$name" | cut -d' ' -f1)" == "$sum" ]] ||
+      die "$carry/$name: damaged (its SHA-256 is not the one in $marker)"
+    listed=$((listed + 1))
+  done < <(sed -n 's/^sha256: //p' "$carry/$marker")
+  local present
+  present=$(find "$tmp" -type f | wc -l)
+  ((present == listed)) || die "$carry: holds $present files, $marker lists $listed"
   mv "$tmp" "$dir"
   trap - EXIT
   echo "carry-run: restored $dir; continue it with: chute resume $dir"

@@ -2,7 +2,9 @@
 #include "io/ThermoWriter.hpp"
 #include "io/WriteFailure.hpp"
 
+#include <filesystem>
 #include <stdexcept>
+#include <system_error>
 
 #include <fmt/format.h>
 
@@ -12,11 +14,21 @@ const char* ThermoWriter::header() {
   return "step,t,theta,ke_trans,ke_rot,phi_bulk,vx_mean,surface,contacts,rebuilds,steps_per_s";
 }
 
-ThermoWriter::ThermoWriter(const std::string& path, bool append)
-    : path_(path), out_(path, append ? std::ios::app : std::ios::trunc) {
+namespace {
+// A run resumed in a folder carried without its thermo table starts a new one, with its header.
+bool emptyOrMissing(const std::string& path) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  return ec || bytes == 0;
+}
+} // namespace
+
+ThermoWriter::ThermoWriter(const std::string& path, bool append) : path_(path) {
+  const bool fresh = !append || emptyOrMissing(path);
+  out_.open(path, append ? std::ios::app : std::ios::trunc);
   if (!out_)
     throw std::runtime_error("cannot open thermo file " + path);
-  if (!append)
+  if (fresh)
     out_ << header() << "\n";
 }
 

@@ -19,7 +19,8 @@ struct ThermoRow {
 
 class ThermoWriter {
 public:
-  // append: continue an existing file (a resumed run) instead of starting one with a header.
+  // append: continue an existing file (a resumed run) instead of starting one with a header; a
+  // missing or empty one is started with its header all the same.
   explicit ThermoWriter(const std::string& path, bool append = false);
   void write(const ThermoRow& row);
   static const char* header();
