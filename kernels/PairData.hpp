@@ -17,6 +17,28 @@
 
 namespace chute {
 
+#if defined(__AVX2__)
+namespace detail {
+// PeriodicBox::wrapDx's select, lane by lane: d > L/2 ? d - L : (d < -L/2 ? d + L : d).
+[[gnu::always_inline]] inline __m256d nearestImage(__m256d d, __m256d len, __m256d half,
+                                                   __m256d nhalf) {
+  return _mm256_blendv_pd(
+      _mm256_blendv_pd(d, _mm256_add_pd(d, len), _mm256_cmp_pd(d, nhalf, _CMP_LT_OQ)),
+      _mm256_sub_pd(d, len), _mm256_cmp_pd(d, half, _CMP_GT_OQ));
+}
+
+// The 4 x 4 block of doubles whose rows are r[0..3], as its columns c[0..3].
+[[gnu::always_inline]] inline void transpose4(const __m256d (&r)[4], __m256d (&c)[4]) {
+  const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
+  const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
+  c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+} // namespace detail
+#endif
+
 // Pointers into the particle, list and history arrays, and the law on one touching pair.
 struct PairData {
   const std::uint32_t *pi, *pj, *active;
@@ -85,16 +107,15 @@ struct PairData {
     const __m256d half = _mm256_setr_pd(0.5 * box.lx, 0.5 * box.ly, HUGE_VAL, HUGE_VAL);
     const __m256d len4 = _mm256_setr_pd(box.lx, box.ly, 0.0, 0.0);
     const __m256d nhalf = _mm256_sub_pd(_mm256_setzero_pd(), half);
-    const auto transpose = [](__m256d r0, __m256d r1, __m256d r2, __m256d r3, double* c0,
-                              double* c1, double* c2, double* c3) {
-      const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-      const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-      _mm256_store_pd(c0, _mm256_permute2f128_pd(t0, t2, 0x20));
-      _mm256_store_pd(c1, _mm256_permute2f128_pd(t1, t3, 0x20));
-      if (c2)
-        _mm256_store_pd(c2, _mm256_permute2f128_pd(t0, t2, 0x31));
+    // Columns 0..2 of the block of rows r go to c0..c2, and column 3 to c3 unless it is null.
+    const auto store = [](const __m256d(&r)[4], double* c0, double* c1, double* c2, double* c3) {
+      __m256d col[4];
+      detail::transpose4(r, col);
+      _mm256_store_pd(c0, col[0]);
+      _mm256_store_pd(c1, col[1]);
+      _mm256_store_pd(c2, col[2]);
       if (c3)
-        _mm256_store_pd(c3, _mm256_permute2f128_pd(t1, t3, 0x31));
+        _mm256_store_pd(c3, col[3]);
     };
     std::ptrdiff_t q = 0;
     for (; q + 4 <= len; q += 4) {
@@ -105,11 +126,8 @@ struct PairData {
         const __m256d pa = _mm256_loadu_pd(ra), pb = _mm256_loadu_pd(rb);
         // Lanes x y z of a - b, lane 3 the sum of the inverse masses.
         const __m256d diff = _mm256_blend_pd(_mm256_sub_pd(pa, pb), _mm256_add_pd(pa, pb), 8);
-        // box.wrapDx / wrapDy on lanes 0 and 1: d > L/2 ? d - L : (d < -L/2 ? d + L : d).
-        const __m256d up = _mm256_cmp_pd(diff, half, _CMP_GT_OQ);
-        const __m256d down = _mm256_cmp_pd(diff, nhalf, _CMP_LT_OQ);
-        dr[l] = _mm256_blendv_pd(_mm256_blendv_pd(diff, _mm256_add_pd(diff, len4), down),
-                                 _mm256_sub_pd(diff, len4), up);
+        // box.wrapDx / wrapDy on lanes 0 and 1 (lanes 2 and 3 never reach an infinite half).
+        dr[l] = detail::nearestImage(diff, len4, half, nhalf);
         dv[l] = _mm256_sub_pd(_mm256_loadu_pd(ra + 4), _mm256_loadu_pd(rb + 4));
         wa[l] = _mm256_loadu_pd(ra + 8);
         wb[l] = _mm256_loadu_pd(rb + 8);
@@ -117,10 +135,10 @@ struct PairData {
         c[14][q + l] = sy[k];
         c[15][q + l] = sz[k];
       }
-      transpose(dr[0], dr[1], dr[2], dr[3], c[0] + q, c[1] + q, c[2] + q, c[12] + q);
-      transpose(dv[0], dv[1], dv[2], dv[3], c[3] + q, c[4] + q, c[5] + q, nullptr);
-      transpose(wa[0], wa[1], wa[2], wa[3], c[6] + q, c[7] + q, c[8] + q, nullptr);
-      transpose(wb[0], wb[1], wb[2], wb[3], c[9] + q, c[10] + q, c[11] + q, nullptr);
+      store(dr, c[0] + q, c[1] + q, c[2] + q, c[12] + q);
+      store(dv, c[3] + q, c[4] + q, c[5] + q, nullptr);
+      store(wa, c[6] + q, c[7] + q, c[8] + q, nullptr);
+      store(wb, c[9] + q, c[10] + q, c[11] + q, nullptr);
       for (int l = 0; l < 4; ++l)
         c[12][q + l] = 1.0 / c[12][q + l];
     }
@@ -267,21 +285,16 @@ inline void packRecords(const PairData& d, std::ptrdiff_t p0, std::ptrdiff_t p1,
     const __m256d nhx = _mm256_sub_pd(_mm256_setzero_pd(), hx);
     const __m256d nhy = _mm256_sub_pd(_mm256_setzero_pd(), hy);
     const __m256d reach2 = _mm256_set1_pd(kDiameter * kDiameter);
-    const auto wrap = [](__m256d v, __m256d l, __m256d h, __m256d nh) {
-      return _mm256_blendv_pd(
-          _mm256_blendv_pd(v, _mm256_add_pd(v, l), _mm256_cmp_pd(v, nh, _CMP_LT_OQ)),
-          _mm256_sub_pd(v, l), _mm256_cmp_pd(v, h, _CMP_GT_OQ));
-    };
     for (; k0 + 4 <= k1; k0 += 4) {
       __m256d r[4];
       for (int l = 0; l < 4; ++l)
         r[l] = _mm256_sub_pd(_mm256_loadu_pd(d.rec + 12 * std::size_t{pi[k0 + l]}),
                              _mm256_loadu_pd(d.rec + 12 * std::size_t{pj[k0 + l]}));
-      const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
-      const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
-      const __m256d dx = wrap(_mm256_permute2f128_pd(t0, t2, 0x20), lx, hx, nhx);
-      const __m256d dy = wrap(_mm256_permute2f128_pd(t1, t3, 0x20), ly, hy, nhy);
-      const __m256d dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+      __m256d col[4];
+      detail::transpose4(r, col);
+      const __m256d dx = detail::nearestImage(col[0], lx, hx, nhx);
+      const __m256d dy = detail::nearestImage(col[1], ly, hy, nhy);
+      const __m256d dz = col[2];
       const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                        _mm256_mul_pd(dz, dz));
       const __m256i inside = _mm256_castpd_si256(_mm256_cmp_pd(r2, reach2, _CMP_LT_OQ));
