@@ -4,6 +4,7 @@
 // with nothing left to step reports no stepping rate.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -301,6 +302,27 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
     EXPECT_FALSE(fs::exists(carry / left)) << left << " is not carried";
   for (const auto& e : fs::recursive_directory_iterator(carry))
     EXPECT_EQ(e.path().string().find(".gz"), std::string::npos) << "nothing is compressed";
+  // The stepping time of the thermo table left behind goes to STAGES: each row's steps since the
+  // one before over its rate, summed here from the table itself.
+  {
+    double seconds = 0;
+    std::istringstream rows(slurp(cut / "thermo.csv"));
+    std::string line;
+    std::getline(rows, line); // header: step first, steps_per_s last
+    long long previous = -1;
+    while (std::getline(rows, line)) {
+      const long long step = std::stoll(line.substr(0, line.find(',')));
+      const double rate = std::stod(line.substr(line.rfind(',') + 1));
+      if (previous >= 0 && rate > 0 && step > previous)
+        seconds += static_cast<double>(step - previous) / rate;
+      previous = step;
+    }
+    ASSERT_GT(seconds, 0.0);
+    const std::string stages = slurp(carry / "STAGES");
+    ASSERT_EQ(stages.rfind("stepping_seconds: ", 0), 0u) << stages;
+    EXPECT_NEAR(std::stod(stages.substr(18)), seconds, 0.05 + 1e-3 * seconds) << stages;
+    EXPECT_EQ(std::count(stages.begin(), stages.end(), '\n'), 1) << "one stage: " << stages;
+  }
 
   // Saved again with the same contents but new time stamps (as after a restore in another
   // session), every file carries to the same bytes, so git stores nothing new for what did not
@@ -312,8 +334,8 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   std::size_t compared = 0;
   for (const auto& e : fs::recursive_directory_iterator(carry)) {
     const auto rel = fs::relative(e.path(), carry);
-    if (!e.is_regular_file() || rel == "CARRIED") {
-      continue;
+    if (!e.is_regular_file() || rel == "CARRIED" || rel == "STAGES") {
+      continue; // STAGES says when it was written
     }
     ASSERT_TRUE(fs::exists(again / rel)) << rel;
     EXPECT_EQ(slurp(again / rel), slurp(e.path())) << rel << " differs when carried again";
@@ -324,7 +346,7 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   for (const auto& e : fs::recursive_directory_iterator(again)) {
     againFiles += e.is_regular_file() ? 1 : 0;
   }
-  EXPECT_EQ(againFiles, compared + 1) << "the same files, and CARRIED";
+  EXPECT_EQ(againFiles, compared + 2) << "the same files, and CARRIED and STAGES";
 
   // A damaged carry (a byte changed, a file gone, a file added): the restore fails, names the
   // file and leaves no half-restored folder.
@@ -359,6 +381,7 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
   ASSERT_EQ(sh(tool + "restore " + carry.string() + " " + restored.string()), 0) << slurp(log);
   ASSERT_EQ(run("resume --quiet --no-plots " + restored.string()), 0);
   expectSameSweepAs(restored, whole);
+  EXPECT_EQ(slurp(restored / "STAGES"), slurp(carry / "STAGES")) << "kept for the next save";
   // The new thermo table: the header, then the uninterrupted sweep's rows after the checkpoint.
   const std::string wholeRows = thermoWithoutRate(whole / "thermo.csv");
   const std::string got = thermoWithoutRate(restored / "thermo.csv");

@@ -12,7 +12,10 @@
 # has done is thrown away. `chute resume` of the restored folder continues bit for bit: a sweep's
 # averages live in its checkpoints, and its thermo.csv and dumps start afresh (with their header)
 # from the checkpoint on. Nothing is compressed or split: CARRIED lists each file's SHA-256, and
-# restore refuses a folder whose files differ from it.
+# restore refuses a folder whose files differ from it. So that the stepping time of the tables
+# left behind is not lost, save appends it to STAGES (kept in the folder across restores; each
+# thermo row's steps since the one before over its rate, as compare-paper counts them, including
+# the rows after the checkpoint that the resumed run steps again, at most a few tau).
 set -euo pipefail
 
 die() { echo "carry-run: $*" >&2; exit 1; }
@@ -75,6 +78,21 @@ stopAtCheckpoint() {
   die "$dir: still locked after stopping its chute (pids: $pids)"
 }
 
+# Seconds of stepping in the thermo tables under $1.
+steppingSeconds() {
+  local table total=0
+  while IFS= read -r -d '' table; do
+    total=$(awk -F, -v sum="$total" '
+      NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "step") s = i; if ($i == "steps_per_s") r = i }
+                next }
+      s && r && $s ~ /^[0-9]+$/ && $r ~ /^[0-9.]+$/ {
+        if (have && $r > 0 && $s + 0 > prev) sum += ($s - prev) / $r
+        prev = $s + 0; have = 1 }
+      END { printf "%.1f", sum }' "$table")
+  done < <(find "$1" -name thermo.csv -print0)
+  echo "$total"
+}
+
 save() {
   local stop=0
   if [[ "${1:-}" == "--stop" ]]; then stop=1; shift; fi
@@ -102,6 +120,8 @@ save() {
   rm -rf "$tmp"
   mkdir -p "$tmp"
   tar -C "$dir" "${excludes[@]}" -cf - . | tar -C "$tmp" -xf -
+  echo "stepping_seconds: $(steppingSeconds "$dir") until $(date -u '+%Y-%m-%d %H:%M UTC')" \
+    >> "$tmp/STAGES"
   local newest sums
   sums=$(cd "$tmp" && find . -type f -printf '%P\n' | LC_ALL=C sort | while IFS= read -r f; do
     echo "sha256: $(sha256sum < "$f" | cut -d' ' -f1) $f"

@@ -137,6 +137,24 @@ def test_stepping_time_sums_every_thermo_table(command, run):
     assert ": 1.50 h; 2 threads in the last process\n" in compare(command, run)
 
 
+def test_stepping_time_adds_the_stages_a_carried_run_left_behind(command, run, write):
+    # 1.5 h in the tables, and two carried stages of 1800 s and 900 s: 2.25 h.
+    write(run / "STAGES", "stepping_seconds: 1800.0 until 2026-12-21 23:40 UTC\n"
+                          "stepping_seconds: 900 until 2026-12-22 02:40 UTC\n")
+    assert ": 2.25 h; 2 threads in the last process\n" in compare(command, run)
+    # Carried stages alone, the thermo tables gone: 0.75 h.
+    for table in run.glob("**/thermo.csv"):
+        table.unlink()
+    assert ": 0.75 h; 2 threads in the last process\n" in compare(command, run)
+
+
+def test_a_damaged_stages_line_is_named(command, run, write):
+    write(run / "STAGES", "stepping_seconds: 1800.0\nstepping seconds 12\n")
+    result = command(compare_paper, run)
+    assert result.code != 0
+    assert "STAGES:2: expected 'stepping_seconds: SECONDS ...'" in result.err
+
+
 def test_no_drift_line_without_drift_columns(command, run):
     assert "change across each average" not in compare(command, run)
 

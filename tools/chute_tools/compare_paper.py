@@ -3,7 +3,8 @@
 
 Reads RUN_DIR/sweep.csv, RUN_DIR/summary.json and the thermo.csv files of the run (the wall
 time is the sum of the thermo rows' step counts over their measured rates, so it covers every
-process of a resumed run and leaves out the time between them); writes nothing. It needs no
+process of a resumed run and leaves out the time between them), and RUN_DIR/STAGES, where
+tools/carry-run.sh records the time of the tables it left behind; writes nothing. It needs no
 matplotlib.
 """
 import csv
@@ -48,15 +49,40 @@ def read_summary(run):
     return summary
 
 
+def carried_seconds(run):
+    """Seconds of stepping recorded in RUN_DIR/STAGES by tools/carry-run.sh save for the thermo
+    tables that stayed behind when the run moved; 0 without the file."""
+    path = os.path.join(run, "STAGES")
+    if not os.path.exists(path):
+        return 0.0
+    seconds = 0.0
+    with open(path) as f:
+        for n, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            words = line.split()
+            try:
+                if words[0] != "stepping_seconds:":
+                    raise ValueError
+                seconds += float(words[1])
+            except (IndexError, ValueError):
+                raise ValueError(f"{path}:{n}: expected 'stepping_seconds: SECONDS ...'")
+    return seconds
+
+
 def stepping_hours(run):
     """Hours of stepping: each thermo row's steps since the one before over its measured rate,
-    summed over the sweep's table and every angle folder's; None for a folder without the
-    sweep's table (a results folder keeps no thermo tables)."""
-    if not os.path.exists(os.path.join(run, "thermo.csv")):
+    summed over the sweep's table and every angle folder's, plus what STAGES records of the
+    tables left behind when the run was carried; None for a folder with neither (a results
+    folder keeps no thermo tables)."""
+    has_stages = os.path.exists(os.path.join(run, "STAGES"))
+    if not os.path.exists(os.path.join(run, "thermo.csv")) and not has_stages:
         return None
-    seconds = 0.0
+    seconds = carried_seconds(run)
     tables = glob.glob(os.path.join(run, "angle_*", "thermo.csv"))
     for path in [os.path.join(run, "thermo.csv")] + tables:
+        if not os.path.exists(path):
+            continue
         with open(path) as f:
             table = csv.DictReader(f)
             # An empty table (a branch just started) has no header yet, and no time.
@@ -291,8 +317,9 @@ def compare(run):
         print("\nstepping time: no thermo tables in this folder (a results folder keeps none; "
               "its PROVENANCE.md gives the run's)")
     else:
-        print(f"\nstepping time summed over the run's processes (from the thermo rates; branches "
-              f"that ran side by side count each): {hours:.2f} h; "
+        print(f"\nstepping time summed over the run's processes (from the thermo rates, and STAGES "
+              f"for the tables left behind when it was carried; branches that ran side by side "
+              f"count each): {hours:.2f} h; "
               f"{sweep.summary.get('threads', '?')} threads in the last process")
 
 
