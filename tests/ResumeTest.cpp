@@ -379,9 +379,22 @@ TEST(Resume, ASweepCarriedWithoutItsDumpsContinuesBitForBit) {
       << "restore must not write into an existing folder";
   fs::remove_all(restored);
   ASSERT_EQ(sh(tool + "restore " + carry.string() + " " + restored.string()), 0) << slurp(log);
+  // Killed a few steps into its resume, before a checkpoint of its own, it still resumes: the
+  // carried checkpoint named the old machine's thermo table, and is rewritten for the new one.
+  const std::string killed = fmt::format("CHUTE_FAULT=step:{} OMP_NUM_THREADS=2 {} resume --quiet "
+                                         "--no-plots {} > /dev/null 2>&1",
+                                         carriedStep + 3, CHUTE_BINARY, restored.string());
+  EXPECT_NE(std::system(killed.c_str()), 0) << "the fault must kill the resume";
+  ASSERT_TRUE(fs::exists(restored / "thermo.csv"));
   ASSERT_EQ(run("resume --quiet --no-plots " + restored.string()), 0);
   expectSameSweepAs(restored, whole);
   EXPECT_EQ(slurp(restored / "STAGES"), slurp(carry / "STAGES")) << "kept for the next save";
+  // Saved again, STAGES keeps the first stage's line and adds one.
+  const fs::path second = scratch("carrysecond");
+  ASSERT_EQ(sh(tool + "save " + restored.string() + " " + second.string()), 0) << slurp(log);
+  const std::string stages = slurp(second / "STAGES"), first = slurp(carry / "STAGES");
+  EXPECT_EQ(stages.substr(0, first.size()), first);
+  EXPECT_EQ(std::count(stages.begin(), stages.end(), '\n'), 2) << stages;
   // The new thermo table: the header, then the uninterrupted sweep's rows after the checkpoint.
   const std::string wholeRows = thermoWithoutRate(whole / "thermo.csv");
   const std::string got = thermoWithoutRate(restored / "thermo.csv");

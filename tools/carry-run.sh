@@ -14,8 +14,10 @@
 # from the checkpoint on. Nothing is compressed or split: CARRIED lists each file's SHA-256, and
 # restore refuses a folder whose files differ from it. So that the stepping time of the tables
 # left behind is not lost, save appends it to STAGES (kept in the folder across restores; each
-# thermo row's steps since the one before over its rate, as compare-paper counts them, including
-# the rows after the checkpoint that the resumed run steps again, at most a few tau).
+# thermo row's steps since the one before over its rate, as compare-paper counts them). It
+# includes the rows after the checkpoint that the resumed run steps again: a few tau for a run
+# stopped with --stop, up to one checkpoint interval for each other branch of a branch sweep or
+# for a run that had died.
 set -euo pipefail
 
 die() { echo "carry-run: $*" >&2; exit 1; }
@@ -78,19 +80,23 @@ stopAtCheckpoint() {
   die "$dir: still locked after stopping its chute (pids: $pids)"
 }
 
-# Seconds of stepping in the thermo tables under $1.
+# Seconds of stepping in the thermo tables under $1, in one awk over all of them; a table that
+# cannot be read stops the save.
 steppingSeconds() {
-  local table total=0
-  while IFS= read -r -d '' table; do
-    total=$(awk -F, -v sum="$total" '
-      NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "step") s = i; if ($i == "steps_per_s") r = i }
-                next }
-      s && r && $s ~ /^[0-9]+$/ && $r ~ /^[0-9.]+$/ {
-        if (have && $r > 0 && $s + 0 > prev) sum += ($s - prev) / $r
-        prev = $s + 0; have = 1 }
-      END { printf "%.1f", sum }' "$table")
-  done < <(find "$1" -name thermo.csv -print0)
-  echo "$total"
+  local tables=() table seconds
+  while IFS= read -r -d '' table; do tables+=("$table"); done \
+    < <(find "$1" -type f -name thermo.csv -print0)
+  ((${#tables[@]} > 0)) || { echo "0.0"; return; }
+  seconds=$(awk -F, '
+    FNR == 1 { s = r = have = 0
+               for (i = 1; i <= NF; ++i) { if ($i == "step") s = i; if ($i == "steps_per_s") r = i }
+               next }
+    s && r && $s ~ /^[0-9]+$/ && $r ~ /^[0-9.]+$/ {
+      if (have && $r > 0 && $s + 0 > prev) sum += ($s - prev) / $r
+      prev = $s + 0; have = 1 }
+    END { printf "%.1f", sum }' "${tables[@]}") || die "$1: a thermo table could not be read"
+  [[ "$seconds" =~ ^[0-9]+\.[0-9]$ ]] || die "$1: stepping time '$seconds' is not a number"
+  echo "$seconds"
 }
 
 save() {
@@ -111,7 +117,8 @@ save() {
     ((stop)) || die "$1: a chute is running in it; pass --stop to stop it at its next checkpoint"
     stopAtCheckpoint "$dir"
   fi
-  local excludes=(--exclude=.chute.lock --exclude='*.tmp' --exclude=thermo.csv)
+  local excludes=(--exclude=.chute.lock --exclude='*.tmp' --exclude=thermo.csv
+    --exclude="./$marker")
   if [[ ! -f "$dir/dump.contacts" ]]; then
     excludes+=(--exclude=dump.lammpstrj --exclude=dump.contacts)
   fi
@@ -120,12 +127,15 @@ save() {
   rm -rf "$tmp"
   mkdir -p "$tmp"
   tar -C "$dir" "${excludes[@]}" -cf - . | tar -C "$tmp" -xf -
-  echo "stepping_seconds: $(steppingSeconds "$dir") until $(date -u '+%Y-%m-%d %H:%M UTC')" \
-    >> "$tmp/STAGES"
-  local newest sums
-  sums=$(cd "$tmp" && find . -type f -printf '%P\n' | LC_ALL=C sort | while IFS= read -r f; do
-    echo "sha256: $(sha256sum < "$f" | cut -d' ' -f1) $f"
-  done)
+  local seconds
+  seconds=$(steppingSeconds "$dir")
+  echo "stepping_seconds: $seconds until $(date -u '+%Y-%m-%d %H:%M UTC')" >> "$tmp/STAGES"
+  local newest sums="" f sum
+  while IFS= read -r -d '' f; do
+    sum=$(sha256sum < "$tmp/$f" | cut -d' ' -f1)
+    [[ "$sum" =~ ^[0-9a-f]{64}$ ]] || die "$1/$f: could not be read for its SHA-256"
+    sums+="sha256: $sum $f"$'\n'
+  done < <(cd "$tmp" && find . -type f -printf '%P\0' | LC_ALL=C sort -z)
   newest=$(find "$dir" -name checkpoint.chk -printf '%T@ %P\n' 2> /dev/null | sort -n | tail -1 |
     cut -d' ' -f2-)
   {
@@ -136,7 +146,7 @@ save() {
     else
       echo "no checkpoint: the run had finished; nothing to resume"
     fi
-    echo "$sums"
+    printf '%s' "$sums"
   } > "$tmp/$marker"
   rm -rf "$carry"
   mv "$tmp" "$carry"
@@ -157,17 +167,21 @@ restore() {
   trap 'rm -rf "$tmp"' EXIT
   cp -a "$carry/." "$tmp"
   rm -f "$tmp/$marker"
-  local sum name listed=0
-  while read -r sum name; do
-    [[ "$sum" =~ ^[0-9a-f]{64}$ && -n "$name" ]] || die "$carry/$marker: damaged sha256 line"
+  local line sum name listed=() present=()
+  while IFS= read -r line; do
+    sum=${line%% *}
+    name=${line#* }
+    [[ "$sum" =~ ^[0-9a-f]{64}$ && "$name" != "$line" && -n "$name" ]] ||
+      die "$carry/$marker: damaged sha256 line"
     [[ -f "$tmp/$name" ]] || die "$carry/$name: missing (listed in $marker)"
     [[ "$(sha256sum < "$tmp/$name" | cut -d' ' -f1)" == "$sum" ]] ||
       die "$carry/$name: damaged (its SHA-256 is not the one in $marker)"
-    listed=$((listed + 1))
+    listed+=("$name")
   done < <(sed -n 's/^sha256: //p' "$carry/$marker")
-  local present
-  present=$(find "$tmp" -type f | wc -l)
-  ((present == listed)) || die "$carry: holds $present files, $marker lists $listed"
+  while IFS= read -r -d '' name; do present+=("$name"); done \
+    < <(cd "$tmp" && find . -type f -printf '%P\0' | LC_ALL=C sort -z)
+  [[ "$(printf '%s\n' "${listed[@]}" | LC_ALL=C sort)" == "$(printf '%s\n' "${present[@]}")" ]] ||
+    die "$carry: its files are not the ones $marker lists"
   mv "$tmp" "$dir"
   trap - EXIT
   echo "carry-run: restored $dir; continue it with: chute resume $dir"

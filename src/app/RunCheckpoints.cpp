@@ -97,18 +97,29 @@ std::pair<std::string, std::string> splitCheckpointTag(const std::string& protoc
 
 void cutOutputsToCheckpoint(const std::string& dirName, const Checkpoint& c) {
   const fs::path dir(dirName);
-  // What follows the checkpoint is written again, the same bit for bit.
-  for (auto [name, bytes] :
-       {std::pair{kThermoFile, c.thermoBytes}, std::pair{kDumpFile, c.dumpBytes},
-        std::pair{kContactsFile, c.contactBytes}}) {
+  // What follows the checkpoint is written again, the same bit for bit. An output the folder
+  // does not have (carried without it, tools/carry-run.sh) starts afresh: the checkpoint is
+  // first rewritten with its length 0, so that a kill before the next checkpoint still resumes.
+  Checkpoint fresh;
+  bool missing = false;
+  for (auto [name, bytes] : {std::pair{kThermoFile, &Checkpoint::thermoBytes},
+                             std::pair{kDumpFile, &Checkpoint::dumpBytes},
+                             std::pair{kContactsFile, &Checkpoint::contactBytes}}) {
     const fs::path f = dir / name;
     if (fs::exists(f)) {
-      if (fileBytes(f) < bytes)
+      if (fileBytes(f) < c.*bytes)
         throw std::runtime_error(fmt::format("{}: shorter than the checkpoint says ({} < {} bytes)",
-                                             f.string(), fileBytes(f), bytes));
-      fs::resize_file(f, bytes);
+                                             f.string(), fileBytes(f), c.*bytes));
+      fs::resize_file(f, c.*bytes);
+    } else if (c.*bytes > 0) {
+      if (!missing)
+        fresh = c;
+      missing = true;
+      fresh.*bytes = 0;
     }
   }
+  if (missing)
+    chute::writeCheckpoint((dir / kCheckpointFile).string(), fresh);
 }
 
 } // namespace chute

@@ -16,7 +16,8 @@ inline constexpr const char* kRunProtocolState = "run";
 // A checkpoint's protocol state split into its tag line (see RunSession::setCheckpointTag) and
 // the rest: a tag begins with "branch" and ends at the first newline, whatever bytes follow.
 std::pair<std::string, std::string> splitCheckpointTag(const std::string& protocolState);
-// Cuts thermo.csv, dump.lammpstrj and dump.contacts of dir back to the checkpoint's lengths.
+// Cuts thermo.csv, dump.lammpstrj and dump.contacts of dir back to the checkpoint's lengths; one
+// the folder lacks starts afresh, and dir's checkpoint file is rewritten saying so.
 void cutOutputsToCheckpoint(const std::string& dir, const Checkpoint& c);
 
 } // namespace chute

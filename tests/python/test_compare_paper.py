@@ -149,10 +149,13 @@ def test_stepping_time_adds_the_stages_a_carried_run_left_behind(command, run, w
 
 
 def test_a_damaged_stages_line_is_named(command, run, write):
-    write(run / "STAGES", "stepping_seconds: 1800.0\nstepping seconds 12\n")
+    # The second line is two lines run together (one written without its newline).
+    write(run / "STAGES", "stepping_seconds: 1800.0 until 2026-12-21 23:40 UTC\n"
+                          "stepping_seconds: 12 until 2026-12-21 23:41 UTCstepping_seconds: 5 "
+                          "until 2026-12-21 23:42 UTC\n")
     result = command(compare_paper, run)
     assert result.code != 0
-    assert "STAGES:2: expected 'stepping_seconds: SECONDS ...'" in result.err
+    assert "STAGES:2: expected 'stepping_seconds: SECONDS until DATE TIME UTC'" in result.err
 
 
 def test_no_drift_line_without_drift_columns(command, run):

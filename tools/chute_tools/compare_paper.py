@@ -12,6 +12,7 @@ import glob
 import json
 import math
 import os
+import re
 
 from . import cli
 from .rows import angle_folder, bulk_ke
@@ -56,17 +57,16 @@ def carried_seconds(run):
     if not os.path.exists(path):
         return 0.0
     seconds = 0.0
+    line_form = re.compile(r"stepping_seconds: ([0-9]+(?:\.[0-9]*)?) until [0-9-]+ [0-9:]+ UTC")
     with open(path) as f:
         for n, line in enumerate(f, 1):
             if not line.strip():
                 continue
-            words = line.split()
-            try:
-                if words[0] != "stepping_seconds:":
-                    raise ValueError
-                seconds += float(words[1])
-            except (IndexError, ValueError):
-                raise ValueError(f"{path}:{n}: expected 'stepping_seconds: SECONDS ...'")
+            match = line_form.fullmatch(line.rstrip("\n"))
+            if not match:
+                raise ValueError(f"{path}:{n}: expected 'stepping_seconds: SECONDS until DATE "
+                                 f"TIME UTC'")
+            seconds += float(match.group(1))
     return seconds
 
 
