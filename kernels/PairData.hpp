@@ -107,15 +107,15 @@ struct PairData {
     const __m256d half = _mm256_setr_pd(0.5 * box.lx, 0.5 * box.ly, HUGE_VAL, HUGE_VAL);
     const __m256d len4 = _mm256_setr_pd(box.lx, box.ly, 0.0, 0.0);
     const __m256d nhalf = _mm256_sub_pd(_mm256_setzero_pd(), half);
-    // Columns 0..2 of the block of rows r go to c0..c2, and column 3 to c3 unless it is null.
-    const auto store = [](const __m256d(&r)[4], double* c0, double* c1, double* c2, double* c3) {
+    const __m256d one = _mm256_set1_pd(1.0);
+    // Columns 0..2 of the block of rows r go to c0..c2; column 3 is returned.
+    const auto store = [](const __m256d(&r)[4], double* c0, double* c1, double* c2) {
       __m256d col[4];
       detail::transpose4(r, col);
       _mm256_store_pd(c0, col[0]);
       _mm256_store_pd(c1, col[1]);
       _mm256_store_pd(c2, col[2]);
-      if (c3)
-        _mm256_store_pd(c3, col[3]);
+      return col[3];
     };
     std::ptrdiff_t q = 0;
     for (; q + 4 <= len; q += 4) {
@@ -135,12 +135,12 @@ struct PairData {
         c[14][q + l] = sy[k];
         c[15][q + l] = sz[k];
       }
-      store(dr, c[0] + q, c[1] + q, c[2] + q, c[12] + q);
-      store(dv, c[3] + q, c[4] + q, c[5] + q, nullptr);
-      store(wa, c[6] + q, c[7] + q, c[8] + q, nullptr);
-      store(wb, c[9] + q, c[10] + q, c[11] + q, nullptr);
-      for (int l = 0; l < 4; ++l)
-        c[12][q + l] = 1.0 / c[12][q + l];
+      // input()'s meff, divided in the register: read back from the column just stored, it
+      // waited on a store that could not be forwarded (9% of this function's samples, Zen 4).
+      _mm256_store_pd(c[12] + q, _mm256_div_pd(one, store(dr, c[0] + q, c[1] + q, c[2] + q)));
+      store(dv, c[3] + q, c[4] + q, c[5] + q);
+      store(wa, c[6] + q, c[7] + q, c[8] + q);
+      store(wb, c[9] + q, c[10] + q, c[11] + q);
     }
     return q;
   }
