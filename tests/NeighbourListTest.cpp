@@ -15,6 +15,7 @@
 #include "BruteForceReference.hpp"
 #include "OmpThreads.hpp"
 #include "TestSystems.hpp"
+#include "integrate/VelocityVerlet.hpp"
 
 using namespace chute;
 
@@ -217,6 +218,75 @@ TEST(NeighbourList, SameContactsAndTrajectoryAsBruteForceAcrossRebuilds) {
   EXPECT_GT(sim.rebuildCount() - rebuilds0, 3) << "the test must cross several rebuilds";
   EXPECT_GT(engineContacts(sim).size(), 300u);
   // Summation order differs (pairs vs particles), so agreement is to round-off only.
+  EXPECT_LT(worst, 1e-10);
+}
+
+// The rebuild test (driftNeedsRebuild): a list built with skin s stays complete while one shift c
+// keeps every sphere's displacement within s / 2 of c, whether or not c is 0.
+TEST(NeighbourList, ARebuildWaitsWhileOneShiftKeepsEverySphereWithinHalfTheSkin) {
+  const double limit2 = 0.25 * 0.1 * 0.1; // skin 0.1
+  // All spheres moved 0.08 downhill: each further than s / 2, but none from the others.
+  EXPECT_FALSE(driftNeedsRebuild({0.08 * 0.08, {0.08, 0, 0}, {0.08, 0, 0}}, limit2));
+  // One at rest (the bed), one 0.08 on: both within 0.04 of c = (0.04, 0, 0).
+  EXPECT_FALSE(driftNeedsRebuild({0.08 * 0.08, {0, 0, 0}, {0.08, 0, 0}}, limit2));
+  // 0.11 apart: no c keeps both within 0.05.
+  EXPECT_TRUE(driftNeedsRebuild({0.11 * 0.11, {0, 0, 0}, {0.11, 0, 0}}, limit2));
+  // Three spheres 0.04 along x, y and z and one at rest: none has moved s / 2, though the box of
+  // their displacements has a half-diagonal of 0.035 and a wider one would not fit.
+  EXPECT_FALSE(driftNeedsRebuild({0.04 * 0.04, {0, 0, 0}, {0.04, 0.04, 0.04}}, limit2));
+  EXPECT_FALSE(
+      driftNeedsRebuild({0.045 * 0.045, {-0.045, -0.045, -0.045}, {0.045, 0.045, 0.045}}, limit2));
+  // Spread both ways in all three: the box's half-diagonal, 0.052, is past s / 2 and so is a
+  // sphere.
+  EXPECT_TRUE(
+      driftNeedsRebuild({0.052 * 0.052, {-0.03, -0.03, -0.03}, {0.03, 0.03, 0.03}}, limit2));
+}
+
+// A gas of colliding spheres carried across the periodic box at 30 d/tau: the plain test would
+// rebuild whenever the carried spheres had moved half the skin (every 16 steps); the shifted one
+// waits for their motion relative to each other, and the list still holds every touching pair at
+// every step, against the brute-force trajectory.
+TEST(NeighbourList, ACarriedGasRebuildsOnlyForItsRelativeMotionAndMissesNoContact) {
+  SimulationParams p = test::isolatedParams();
+  ParticleStore gas = test::gasCluster(343, 7.6, 3, 2.0);
+  for (auto& v : gas.vx)
+    v += 30.0;
+  Simulation sim(p, gas);
+  test::BruteForceReference ref(p, gas);
+  const auto rebuilds0 = sim.rebuildCount();
+  const int steps = 1500;
+  double worst = 0;
+  std::size_t contactsSeen = 0;
+  for (int s = 1; s <= steps; ++s) {
+    sim.step();
+    ref.step();
+    if (s % 5 == 0) { // a missed pair would also part the trajectories, checked below
+      const IdPairs touching = pairsWithin(sim.particles(), p.box, kDiameter);
+      const IdPairs inList = listed(sim.particles(), sim.pairs());
+      for (const auto& pair : touching)
+        ASSERT_TRUE(inList.count(pair)) << "pair " << pair.first << "-" << pair.second
+                                        << " touches but is not listed at step " << s;
+      contactsSeen += touching.size();
+    }
+    if (s % 100 == 0) {
+      ASSERT_EQ(engineContacts(sim), ref.contacts()) << "after " << s << " steps";
+      const auto& a = sim.particles();
+      const auto& b = ref.particles();
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        const std::size_t r = test::slotOfId(b, a.id[k]);
+        // The list wraps positions into the box at a rebuild; the oracle never does.
+        worst = std::max({worst, std::fabs(a.z[k] - b.z[r]),
+                          std::fabs(std::remainder(a.x[k] - b.x[r], p.box.lx)),
+                          std::fabs(std::remainder(a.y[k] - b.y[r], p.box.ly))});
+      }
+    }
+  }
+  const double carried = 30.0 * steps * p.dt; // 4.5 d, across the 12 d box's face
+  const double plainRebuilds = carried / (0.5 * p.skin);
+  const auto rebuilds = sim.rebuildCount() - rebuilds0;
+  EXPECT_GT(rebuilds, 3) << "the test must cross several rebuilds";
+  EXPECT_LT(static_cast<double>(rebuilds), 0.4 * plainRebuilds) << rebuilds << " rebuilds";
+  EXPECT_GT(contactsSeen, 10u * steps) << "the gas must collide"; // about 50 at a time
   EXPECT_LT(worst, 1e-10);
 }
 

@@ -151,8 +151,9 @@ void Simulation::computeForces(const ContactLaw& law) {
 }
 
 void Simulation::step() {
-  // The drift reports in the same pass whether a sphere moved more than half the skin since the
-  // last rebuild (a max-reduction of a flag: exact, the same decision for any thread count).
+  // The drift measures in the same pass how far the spheres moved since the last rebuild, and
+  // whether that may let the list miss a pair (driftNeedsRebuild: exact, the same decision for
+  // any thread count).
   const DriftWatch watch{x0_.data(), y0_.data(), z0_.data(), 0.25 * params_.skin * params_.skin};
   if (verletFirstHalf(store_, params_.dt, watch))
     rebuild();

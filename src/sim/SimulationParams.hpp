@@ -14,7 +14,7 @@ struct SimulationParams {
   double dt = 1.0e-4;     // tau
   double thetaDeg = 24.0; // tilt of gravity towards +x, degrees
   double gravity = 1.0;   // |g| in units of g (0 switches gravity off, for tests)
-  double skin = 0.1;      // Verlet skin, d; rebuild when a sphere moved skin/2
+  double skin = 0.1;      // Verlet skin, d; see driftNeedsRebuild
   int reorderEvery = 1;   // reorder into cell order at every k-th rebuild (bin only between)
   CellOrder cellOrder = CellOrder::Rows;
   ContactKernel kernel = ContactKernel::Blocked; // the reference kernel only to check or gate
