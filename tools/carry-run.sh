@@ -14,7 +14,7 @@
 # from the checkpoint on. Nothing is compressed or split: CARRIED lists each file's SHA-256, and
 # restore refuses a folder whose files differ from it. So that the stepping time of the tables
 # left behind is not lost, save appends it to STAGES (kept in the folder across restores; each
-# thermo row's steps since the one before over its rate, as compare-paper counts them). It
+# thermo row's steps since the one before over its rate: chute-tools stepping-time). It
 # includes the rows after the checkpoint that the resumed run steps again: a few tau for a run
 # stopped with --stop, up to one checkpoint interval for each other branch of a branch sweep or
 # for a run that had died.
@@ -23,6 +23,8 @@ set -euo pipefail
 die() { echo "carry-run: $*" >&2; exit 1; }
 usage() { die "usage: tools/carry-run.sh save [--stop] RUN_DIR CARRY_DIR | restore CARRY_DIR RUN_DIR"; }
 readonly marker=CARRIED
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+readonly here
 command -v flock > /dev/null || die "flock not found (Debian package util-linux)"
 
 locks() { find "$1" -name .chute.lock -ignore_readdir_race 2> /dev/null || true; }
@@ -80,21 +82,11 @@ stopAtCheckpoint() {
   die "$dir: still locked after stopping its chute (pids: $pids)"
 }
 
-# Seconds of stepping in the thermo tables under $1, in one awk over all of them; a table that
-# cannot be read stops the save.
+# Seconds of stepping in the thermo tables under $1 (chute-tools stepping-time, the count that
+# compare-paper adds to STAGES); a table that cannot be read stops the save.
 steppingSeconds() {
-  local tables=() table seconds
-  while IFS= read -r -d '' table; do tables+=("$table"); done \
-    < <(find "$1" -type f -name thermo.csv -print0)
-  ((${#tables[@]} > 0)) || { echo "0.0"; return; }
-  seconds=$(awk -F, '
-    FNR == 1 { s = r = have = 0
-               for (i = 1; i <= NF; ++i) { if ($i == "step") s = i; if ($i == "steps_per_s") r = i }
-               next }
-    s && r && $s ~ /^[0-9]+$/ && $r ~ /^[0-9.]+$/ {
-      if (have && $r > 0 && $s + 0 > prev) sum += ($s - prev) / $r
-      prev = $s + 0; have = 1 }
-    END { printf "%.1f", sum }' "${tables[@]}") || die "$1: a thermo table could not be read"
+  local seconds
+  seconds=$("$here/chute-tools" stepping-time "$1") || die "$1: a thermo table could not be read"
   [[ "$seconds" =~ ^[0-9]+\.[0-9]$ ]] || die "$1: stepping time '$seconds' is not a number"
   echo "$seconds"
 }

@@ -9,10 +9,10 @@ import sys
 import pytest
 from matplotlib.figure import Figure
 
-from chute_tools import compare_paper, plot_analysis, plot_run, plot_sweep
+from chute_tools import compare_paper, plot_analysis, plot_run, plot_sweep, stepping_time
 
 COMMANDS = {"plot-run": plot_run, "plot-sweep": plot_sweep, "plot-analysis": plot_analysis,
-            "compare-paper": compare_paper}
+            "compare-paper": compare_paper, "stepping-time": stepping_time}
 PLOTS = ("plot-run", "plot-sweep", "plot-analysis")
 THERMO = ("step,t,theta,ke_trans,ke_rot,phi_bulk,vx_mean,surface,contacts,rebuilds,steps_per_s\n"
           "0,0,21,1.5,0,0.58,0.1,20,9000,0,0\n100,0.1,21,1.4,0.01,0.581,0.2,20,9100,1,1000\n"
@@ -47,7 +47,8 @@ def test_help_lists_the_commands_and_the_exit_codes(entry):
 
 @pytest.mark.parametrize("name, reads", [("plot-run", "thermo.csv"), ("plot-sweep", "sweep.csv"),
                                          ("plot-analysis", "pf_linear.csv"),
-                                         ("compare-paper", "summary.json")])
+                                         ("compare-paper", "summary.json"),
+                                         ("stepping-time", "thermo.csv")])
 def test_each_command_has_help_on_what_it_reads(entry, name, reads):
     result = entry(name, "--help")
     assert (result.code, result.err) == (0, "")
@@ -208,3 +209,23 @@ def test_plot_analysis_on_a_missing_or_damaged_table_is_one_line_and_exit_1(
     assert (result.code, result.out) == (1, "")
     assert says in result.err and one_line(result.err), result.err
     assert str(analysed / table) in result.err
+
+
+def test_stepping_time_sums_every_table_under_the_folder(entry, without_matplotlib, tmp_path,
+                                                         write):
+    write(tmp_path / "thermo.csv", "step,steps_per_s\n0,0\n3600,1\n")  # 3600 s at 1 step/s
+    # 1000 steps at 500 per s, then a row half written by a process still running: 2 s.
+    write(tmp_path / "angle_20.0_stiff" / "thermo.csv", "step,t,steps_per_s\n0,0,0\n1000,1,500\n20")
+    # A branch's table one folder deeper, 0.5 s, and an empty one just started.
+    write(tmp_path / "angle_22.0_up" / "branch" / "thermo.csv", "step,steps_per_s\n5,0\n10,10\n")
+    write(tmp_path / "angle_23.0_up" / "thermo.csv", "")
+    assert entry("stepping-time", tmp_path, env=without_matplotlib) == (0, "3602.5\n", "")
+
+
+def test_stepping_time_of_a_damaged_table_names_it_and_exits_1(command, tmp_path, write):
+    write(tmp_path / "thermo.csv", "step,steps_per_s\n0,0\n3600,1\n")
+    write(tmp_path / "angle_21.0" / "thermo.csv", "step,t\n0,0\n")
+    result = command(stepping_time, tmp_path)
+    assert result.code == 1 and one_line(result.err) and result.out == ""
+    assert "angle_21.0/thermo.csv has no step or steps_per_s column" in result.err
+    assert command(stepping_time, tmp_path / "none").err.endswith("none: not a folder\n")

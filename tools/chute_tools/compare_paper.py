@@ -2,19 +2,18 @@
 (Silbert et al., Granular "glass" transition) with the sweep's own, and the stepping wall time.
 
 Reads RUN_DIR/sweep.csv, RUN_DIR/summary.json and the thermo.csv files of the run (the wall
-time is the sum of the thermo rows' step counts over their measured rates, so it covers every
-process of a resumed run and leaves out the time between them), and RUN_DIR/STAGES, where
-tools/carry-run.sh records the time of the tables it left behind; writes nothing. It needs no
+time is that of chute-tools stepping-time: it covers every process of a resumed run and leaves
+out the time between them), and RUN_DIR/STAGES, where tools/carry-run.sh records the time of the
+tables it left behind; writes nothing. It needs no
 matplotlib.
 """
 import csv
-import glob
 import json
 import math
 import os
 import re
 
-from . import cli
+from . import cli, stepping_time
 from .rows import angle_folder, bulk_ke
 
 NAME = "compare-paper"
@@ -71,32 +70,13 @@ def carried_seconds(run):
 
 
 def stepping_hours(run):
-    """Hours of stepping: each thermo row's steps since the one before over its measured rate,
-    summed over the sweep's table and every angle folder's, plus what STAGES records of the
-    tables left behind when the run was carried; None for a folder with neither (a results
-    folder keeps no thermo tables)."""
-    has_stages = os.path.exists(os.path.join(run, "STAGES"))
-    if not os.path.exists(os.path.join(run, "thermo.csv")) and not has_stages:
+    """Hours of stepping: what the run's thermo tables hold (stepping_time) plus what STAGES
+    records of the tables left behind when the run was carried; None for a folder with neither
+    (a results folder keeps no thermo tables)."""
+    tables = stepping_time.thermo_tables(run)
+    if not tables and not os.path.exists(os.path.join(run, "STAGES")):
         return None
-    seconds = carried_seconds(run)
-    tables = glob.glob(os.path.join(run, "angle_*", "thermo.csv"))
-    for path in [os.path.join(run, "thermo.csv")] + tables:
-        if not os.path.exists(path):
-            continue
-        with open(path) as f:
-            table = csv.DictReader(f)
-            # An empty table (a branch just started) has no header yet, and no time.
-            if table.fieldnames and not {"step", "steps_per_s"} <= set(table.fieldnames):
-                raise ValueError(f"{path} has no step or steps_per_s column")
-            previous = None
-            for r in table:
-                try:
-                    step, rate = int(r["step"]), float(r["steps_per_s"])
-                except (TypeError, ValueError):
-                    continue  # a line half written by a branch still running
-                if previous is not None and rate > 0 and step > previous:
-                    seconds += (step - previous) / rate
-                previous = step
+    seconds = carried_seconds(run) + sum(stepping_time.table_seconds(t) for t in tables)
     return seconds / 3600.0
 
 
