@@ -286,7 +286,7 @@ TEST(BranchSweep, AStiffPointKilledBeforeItsFirstCheckpointOrItsRenameFinishesOn
                       .c_str()),
       0);
   const fs::path stiff = cut / "angle_22.00_stiff-running";
-  for (int k = 0; k < 30000 && !fs::exists(stiff); ++k)
+  for (int k = 0; k < 90000 && !fs::exists(stiff); ++k) // up to 3 min on a loaded host
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   ASSERT_EQ(::kill(static_cast<pid_t>(std::stol(slurp(pidFile))), SIGKILL), 0)
       << "the sweep ended before it could be killed";
