@@ -10,8 +10,9 @@ struct PeriodicBox {
   double ly = 10.0;
 
   // Nearest periodic image of a separation of two folded positions. Positions are folded at every
-  // rebuild and move less than half a skin before the next, so |d| < L + skin < 1.5 L and one
-  // conditional shift suffices; written as selects so that the pair loop vectorises.
+  // rebuild, and the separation of two spheres changes by less than a skin before the next
+  // (driftNeedsRebuild), so |d| < L + skin < 1.5 L and one conditional shift suffices; written as
+  // selects so that the pair loop vectorises.
   double wrapDx(double d) const { return wrap(d, lx); }
   double wrapDy(double d) const { return wrap(d, ly); }
   // Position folded into [0, L).
