@@ -37,7 +37,8 @@ public:
   Simulation(SimulationParams params, SimulationState state);
   SimulationState exportState() const;
 
-  // One velocity-Verlet step; rebuilds the neighbour list when a sphere moved half the skin.
+  // One velocity-Verlet step; rebuilds the neighbour list when the spheres moved so far from
+  // each other that it may miss a pair (driftNeedsRebuild).
   void step();
   void run(std::int64_t steps);
   // Change the tilt or the global damping without touching the state (used by protocols).
