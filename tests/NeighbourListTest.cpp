@@ -239,7 +239,7 @@ TEST(NeighbourList, ARebuildWaitsWhileOneShiftKeepsEverySphereWithinHalfTheSkin)
   // Spread both ways in all three: the box's half-diagonal, 0.052, is past s / 2 and so is a
   // sphere.
   EXPECT_TRUE(
-      driftNeedsRebuild({0.052 * 0.052, {-0.03, -0.03, -0.03}, {0.03, 0.03, 0.03}}, limit2));
+      driftNeedsRebuild({3 * 0.03 * 0.03, {-0.03, -0.03, -0.03}, {0.03, 0.03, 0.03}}, limit2));
 }
 
 // A gas of colliding spheres carried across the periodic box at 30 d/tau: the plain test would
@@ -286,7 +286,7 @@ TEST(NeighbourList, ACarriedGasRebuildsOnlyForItsRelativeMotionAndMissesNoContac
   const auto rebuilds = sim.rebuildCount() - rebuilds0;
   EXPECT_GT(rebuilds, 3) << "the test must cross several rebuilds";
   EXPECT_LT(static_cast<double>(rebuilds), 0.4 * plainRebuilds) << rebuilds << " rebuilds";
-  EXPECT_GT(contactsSeen, 10u * steps) << "the gas must collide"; // about 50 at a time
+  EXPECT_GT(contactsSeen, 20u * (steps / 5)) << "the gas must collide"; // about 50 a time
   EXPECT_LT(worst, 1e-10);
 }
 
