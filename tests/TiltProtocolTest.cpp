@@ -420,7 +420,7 @@ TEST(TiltProtocol, AFlowThatStopsDuringItsAverageIsAStoppedAngle) {
   p.stationarity.blocks = 2;    // steady after two blocks (1 tau) ...
   p.stationarity.keDrift = 100; // ... whatever the trend
   p.stationarity.phiDrift = 1;
-  p.average = 6; // at 8 degrees the pile stops well inside this
+  p.average = 12; // at 8 degrees the pile stops inside this (about 9 tau into the angle)
   Simulation sim(test::densePile().params(), test::densePile().particles());
   RecordingHost host;
   TiltProtocol protocol(p, BulkRegion{1.0, 1.0});
